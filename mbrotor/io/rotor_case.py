@@ -47,7 +47,7 @@ from mbrotor.rotor.description import (
 )
 from mbrotor.rotor.hubs import HINGE_ORDERS, ArticulatedHub, HingelessHub
 from mbrotor.rotor.trim import TrimOptions, TrimTargets
-from mbrotor.rotor.trim_run import RotorAnalysis
+from mbrotor.rotor.trim_run import ROTOR_RESIDUAL_TOL, RotorAnalysis
 from mbrotor.solvers.integrate import DynamicOptions, GeneralizedAlpha
 from wake.rotor_wake import RotorWakeSettings
 from wake.state_space import StateSpaceWakeSettings
@@ -547,7 +547,7 @@ def _analysis(top: Table) -> RotorAnalysis:
         )
     options = DynamicOptions(
         scheme=GeneralizedAlpha(t.number("rho_inf", 0.6, minimum=0.0, maximum=1.0)),
-        residual_tol=t.number("residual_tol", 1e-8, sign="positive"),
+        residual_tol=t.number("residual_tol", ROTOR_RESIDUAL_TOL, sign="positive"),
         increment_tol=t.number("increment_tol", 1e-6, sign="positive"),
         max_iterations=t.integer("max_iterations", 12, minimum=2, maximum=1000),
     )

@@ -89,13 +89,25 @@ class DynamicOptions:
 
 
 @dataclass(frozen=True)
+class PastStep:
+    """What the predictor (D12a) keeps of an earlier accepted state: the step that left it,
+    its true accelerations and its joint multipliers."""
+
+    step: float
+    acceleration: np.ndarray  # (n, 6)
+    multipliers: np.ndarray
+
+
+@dataclass(frozen=True)
 class DynamicState:
-    """Everything the scheme carries from step to step."""
+    """Everything the scheme carries from step to step; ``past`` holds up to two earlier
+    states for the predictor, newest first (empty at a start or after a step change)."""
 
     time: float
     state: State
     motion: Motion  # velocities and true accelerations
     pseudo: np.ndarray  # algorithmic accelerations a, (n, 6)
+    past: tuple[PastStep, ...] = ()
 
 
 class DynamicsError(RuntimeError):
@@ -179,19 +191,45 @@ def _kinematics(start: DynamicState, state: State, h: float, ga: GeneralizedAlph
     return a1, Motion(v1, vd1), drot
 
 
+def predicted(start: DynamicState, h: float) -> tuple[np.ndarray, np.ndarray]:
+    """True accelerations and joint multipliers predicted at t_n + h (D12a).
+
+    Both extrapolate over the earlier states of equal steps: constant with none (D12, a start
+    or a changed step), linearly with one, quadratically with two. The multipliers matter most:
+    the reaction forces at a blade root turn with the rotor, and held constant they leave a
+    residual of the centrifugal force times the step's azimuth.
+    """
+    vd0, lam0 = start.motion.acceleration, start.state.multipliers
+    past = []
+    for earlier in start.past:  # the run of earlier steps equal to this one
+        if abs(earlier.step - h) > 1e-9 * h:
+            break
+        past.append(earlier)
+    if not past:
+        return vd0, lam0
+    if len(past) == 1:
+        return 2.0 * vd0 - past[0].acceleration, 2.0 * lam0 - past[0].multipliers
+    one, two = past
+    return (
+        3.0 * vd0 - 3.0 * one.acceleration + two.acceleration,
+        3.0 * lam0 - 3.0 * one.multipliers + two.multipliers,
+    )
+
+
 def _try_step(model, start: DynamicState, h, opts: DynamicOptions, cache: dict):
     ga = opts.scheme
     t1 = start.time + h
-    v0, a0, vd0 = start.motion.velocity, start.pseudo, start.motion.acceleration
-    # predictor (D12): constant true acceleration, vdot_{n+1} = vdot_n (Arnold & Brüls 2007
-    # start from vdot_{n+1} = 0, which misses the centripetal acceleration of a spinning rotor)
-    a1 = (vd0 - ga.alpha_m * a0) / (1.0 - ga.alpha_m)
+    v0, a0 = start.motion.velocity, start.pseudo
+    vd1, multipliers = predicted(start, h)
+    a1 = ((1.0 - ga.alpha_f) * vd1 + ga.alpha_f * start.motion.acceleration - ga.alpha_m * a0) / (
+        1.0 - ga.alpha_m
+    )  # (D10) solved for a_{n+1}
     delta = h * v0 + h * h * ((0.5 - ga.beta) * a0 + ga.beta * a1)
     dc = vectorized.wm_from_rotation_vector(np.ascontiguousarray(delta[:, 3:]))
     state = State(
         start.state.u + delta[:, :3],
         vectorized.wm_compose(dc, start.state.c),
-        start.state.multipliers,
+        multipliers,
         start.state.joint_angles,
     )
     state = model.prescribed(t1, state)
@@ -228,7 +266,9 @@ def _try_step(model, start: DynamicState, h, opts: DynamicOptions, cache: dict):
             return None, it, history, int(np.argmax(~np.isfinite(res)))
         if rnorm <= tol and inc <= opts.increment_tol:
             driven = model.prescribed(t1, state, motion)
-            return DynamicState(t1, model.accepted(driven[0]), driven[1], a1), it, history, -1
+            past = (PastStep(h, start.motion.acceleration, start.state.multipliers),)
+            new = DynamicState(t1, model.accepted(driven[0]), driven[1], a1, past + start.past[:1])
+            return new, it, history, -1
         stale = len(history) > 1 and rnorm > opts.reuse_ratio * history[-2]
         if stale and not refresh:
             transform = vectorized.rotation_vector_tangent_inverse(drot)
