@@ -134,6 +134,32 @@ class C81Table:
             out.append(_shaped(res, shape))
         return tuple(out)
 
+    def coefficients_and_slopes(self, alpha, mach):
+        """((cl, cd, cm), their d/d alpha [1/rad], their d/d Mach) at ``alpha`` [rad] and
+        ``mach``: the values of :meth:`coefficients` (the same operations) and the exact
+        derivatives of the bilinear interpolant on the cell that evaluates the point, i.e.
+        the right-hand derivative on a grid line (what a forward difference sees); the Mach
+        slope is zero where Mach is clamped (below the first or at or beyond the last Mach
+        of the grid). Shapes as :meth:`coefficients`; docs/theory/section_jacobian.md (SJ-7)."""
+        a, m, shape = _flat_pair(alpha, mach)
+        values, d_alpha, d_mach = [], [], []
+        for k, name in enumerate(_COEFFICIENTS):
+            res, da, dm = np.empty(a.size), np.empty(a.size), np.empty(a.size)
+            _bilinear_slopes(
+                self._alpha_rad[k],
+                getattr(self, f"mach_{name}"),
+                getattr(self, name),
+                a,
+                m,
+                res,
+                da,
+                dm,
+            )
+            values.append(_shaped(res, shape))
+            d_alpha.append(_shaped(da, shape))
+            d_mach.append(_shaped(dm, shape))
+        return tuple(values), tuple(d_alpha), tuple(d_mach)
+
     def alpha_from_cl(self, cl, mach):
         """Angle of attack [rad] on the attached branch with lift coefficient ``cl``.
 
@@ -247,6 +273,33 @@ def _bilinear(alpha_grid, mach_grid, values, alpha, mach, out):
         out[p] = (1.0 - s) * ((1.0 - t) * values[i0, j] + t * values[i1, j]) + s * (
             (1.0 - t) * values[i0, j1] + t * values[i1, j1]
         )
+
+
+@njit(types.void(_IN1, _IN1, _IN2, _IN1, _IN1, _OUT, _OUT, _OUT), cache=True)
+def _bilinear_slopes(alpha_grid, mach_grid, values, alpha, mach, out, d_alpha, d_mach):
+    """:func:`_bilinear` into ``out`` and its exact derivatives on the evaluated cell
+    (SJ-7): d/d alpha = [(1 - s) (v10 - v00) + s (v11 - v01)] / (alpha_i1 - alpha_i0),
+    d/d Mach = [(1 - t) (v01 - v00) + t (v11 - v10)] / (M_j+1 - M_j), zero where clamped."""
+    k, n = mach_grid.size, alpha_grid.size
+    for p in range(alpha.size):
+        a, m = alpha[p], mach[p]
+        if not math.isfinite(a) or m != m:
+            out[p] = d_alpha[p] = d_mach[p] = math.nan
+            continue
+        i0, i1, t = _alpha_segment(alpha_grid, a)
+        j, s = _mach_weight(mach_grid, m)
+        j1 = min(j + 1, k - 1)
+        v00, v10, v01, v11 = values[i0, j], values[i1, j], values[i0, j1], values[i1, j1]
+        out[p] = (1.0 - s) * ((1.0 - t) * v00 + t * v10) + s * ((1.0 - t) * v01 + t * v11)
+        if i1 == 0:  # across the gap from the last angle to the first
+            width = alpha_grid[0] + _TWO_PI - alpha_grid[n - 1]
+        else:
+            width = alpha_grid[i1] - alpha_grid[i0]
+        d_alpha[p] = ((1.0 - s) * (v10 - v00) + s * (v11 - v01)) / width if width > 0.0 else 0.0
+        if k == 1 or m < mach_grid[0] or m >= mach_grid[k - 1]:
+            d_mach[p] = 0.0
+        else:
+            d_mach[p] = ((1.0 - t) * (v01 - v00) + t * (v11 - v10)) / (mach_grid[j1] - mach_grid[j])
 
 
 @njit(types.void(_IN1, _IN1, _IN2, types.int64, _IN1, _IN1, _OUT), cache=True)
