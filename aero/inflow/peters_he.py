@@ -104,47 +104,64 @@ def radial_shapes(m: int, n_max: int, r_bar: ArrayLike) -> dict[int, np.ndarray]
     return {n: odd[n] for n in range(m + 1, n_max + 1, 2)}
 
 
+def _recurrence_coefficients(n_max: np.ndarray):
+    """(seed (M,), a (M, N), b (M, N)) of the recurrence (I17) for harmonics m < M and
+    degrees n < N: Pbar_m^m = seed_m r^m, Pbar_n = a_n nu Pbar_(n-1) - b_n Pbar_(n-2),
+    the expressions of :func:`radial_shapes` (constants of the model, made once)."""
+    top = max(int(n_max.max()), 0) + 1
+    seed, a, b = np.ones(n_max.size), np.zeros((n_max.size, top)), np.zeros((n_max.size, top))
+    for m in range(n_max.size):
+        for k in range(1, m + 1):
+            seed[m] *= math.sqrt((2 * k + 1) / (2 * k))
+        for n in range(m + 2, int(n_max[m]) + 1):
+            a[m, n] = math.sqrt((4 * n * n - 1) / (n * n - m * m))
+            b[m, n] = math.sqrt(
+                (2 * n + 1) * (n - 1 - m) * (n - 1 + m) / ((2 * n - 3) * (n * n - m * m))
+            )
+    return seed, a, b
+
+
 @njit(cache=True)
-def _mode_matrix(n_max, cos_m, cos_n, sin_m, sin_n, r_bar, psi):  # pragma: no cover (numba)
+def _mode_matrix(
+    n_max, seed, a, b, cos_m, cos_n, sin_m, sin_n, r_bar, psi
+):  # pragma: no cover (numba)
     """(points, states): phi_n^m(r_bar) cos(m psi) for the cosine states (m, n) = (cos_m,
     cos_n), then phi_n^m(r_bar) sin(m psi) for the sine states: the terms of (I14) and
     (I20). The shapes by the recurrence of :func:`radial_shapes` (I16)-(I17), the same
-    operations in the same order, one point at a time; ``n_max[m]`` the highest n of
-    harmonic m (-1: none)."""
+    operations in the same order, one point at a time, its coefficients ``seed``, ``a``,
+    ``b`` made once (:func:`_recurrence_coefficients`) and cos(m psi), sin(m psi) once per
+    harmonic; ``n_max[m]`` the highest n of harmonic m (-1: none)."""
     top = 0
     for m in range(n_max.size):
         top = max(top, n_max[m])
     shape = np.zeros((n_max.size, top + 2))  # phi_n^m of one point
     even = np.empty(top + 3)
     odd = np.empty(top + 3)
+    cosine = np.empty(n_max.size)
+    sine = np.empty(n_max.size)
     n_c = cos_m.size
     out = np.empty((r_bar.size, n_c + sin_m.size))
     for i in range(r_bar.size):
         r = r_bar[i]
         nu2 = max(1.0 - r * r, 0.0)
         for m in range(n_max.size):
+            cosine[m] = math.cos(m * psi[i])
+            sine[m] = math.sin(m * psi[i])
             if n_max[m] < 0:
                 continue
-            seed = 1.0
-            for k in range(1, m + 1):
-                seed *= math.sqrt((2 * k + 1) / (2 * k))
-            even[m] = seed * r**m
+            even[m] = seed[m] * r**m
             odd[m + 1] = math.sqrt(2 * m + 3) * even[m]
             for n in range(m + 2, n_max[m] + 1):
-                a = math.sqrt((4 * n * n - 1) / (n * n - m * m))
-                b = math.sqrt(
-                    (2 * n + 1) * (n - 1 - m) * (n - 1 + m) / ((2 * n - 3) * (n * n - m * m))
-                )
                 if (n - m) % 2 == 0:
-                    even[n] = a * nu2 * odd[n - 1] - b * even[n - 2]
+                    even[n] = a[m, n] * nu2 * odd[n - 1] - b[m, n] * even[n - 2]
                 else:
-                    odd[n] = a * even[n - 1] - b * odd[n - 2]
+                    odd[n] = a[m, n] * even[n - 1] - b[m, n] * odd[n - 2]
             for n in range(m + 1, n_max[m] + 1, 2):
                 shape[m, n] = odd[n]
         for k in range(n_c):
-            out[i, k] = shape[cos_m[k], cos_n[k]] * math.cos(cos_m[k] * psi[i])
+            out[i, k] = shape[cos_m[k], cos_n[k]] * cosine[cos_m[k]]
         for k in range(sin_m.size):
-            out[i, n_c + k] = shape[sin_m[k], sin_n[k]] * math.sin(sin_m[k] * psi[i])
+            out[i, n_c + k] = shape[sin_m[k], sin_n[k]] * sine[sin_m[k]]
     return out
 
 
@@ -213,6 +230,7 @@ class PetersHe:
     _skew_c: tuple = field(init=False, repr=False)
     _skew_s: tuple = field(init=False, repr=False)
     _n_max: np.ndarray = field(init=False, repr=False)  # highest n per m (-1: no shape)
+    _recurrence: tuple = field(init=False, repr=False)  # (seed, a, b) of (I17)
     _cos_at: tuple = field(init=False, repr=False)  # (m, n) index arrays of the states
     _sin_at: tuple = field(init=False, repr=False)
     _forcing_scale: np.ndarray = field(init=False, repr=False)  # 1/2pi (m = 0), 1/pi (I20)
@@ -237,6 +255,7 @@ class PetersHe:
             object.__setattr__(self, f"_{kind}_at", at)
         n_max = [m + 2 * count - 1 if count else -1 for m, count in enumerate(shapes)]
         object.__setattr__(self, "_n_max", np.array(n_max, dtype=np.int64))
+        object.__setattr__(self, "_recurrence", _recurrence_coefficients(self._n_max))
         harmonic = np.array([m for m, _ in cosine] + [m for m, _ in sine])
         scale = np.where(harmonic == 0, 1.0 / (2.0 * math.pi), 1.0 / math.pi)
         object.__setattr__(self, "_forcing_scale", scale)
@@ -306,6 +325,7 @@ class PetersHe:
         """The (points, states) matrix of (I14) at points (r_bar, psi) of one shape."""
         return _mode_matrix(
             self._n_max,
+            *self._recurrence,
             *self._cos_at,
             *self._sin_at,
             np.ascontiguousarray(r_bar, float).ravel(),
