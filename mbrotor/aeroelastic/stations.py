@@ -21,12 +21,19 @@ point are the stations' exactly (sum_a N_a = 1, sum_a N_a x_a = x).
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 from elements.beam import lagrange_basis
-from elements.rotation import vectorized
+from elements.rotation import (
+    rotation_tensor_into,
+    wm_from_rotation_tensor,
+    wm_from_rotation_vector,
+    wm_to_rotation_vector,
+)
 from mbrotor.model.arclength import element_arclength, xi_at_arclength
 from mbrotor.model.system import Model, Motion, State
 
@@ -84,25 +91,86 @@ def station_kinematics(
 ) -> StationKinematics:
     """Interpolate the structure's configuration and motion to the stations (module text;
     docs/theory/coupling.md (CP-1))."""
-    beam = model.beams[stations.beam]
-    nodes, shape = stations.nodes, stations.shape
-    x = model.positions[nodes] + state.u[nodes]  # (n, nn, 3)
-    position = np.einsum("sa,sai->si", shape, x)
-    velocity = np.einsum("sa,sai->si", shape, motion.velocity[nodes, :3])
-    omega = np.einsum("sa,sai->si", shape, motion.velocity[nodes, 3:])
-    frames = np.einsum(
-        "saij,sajk->saik", vectorized.wm_rotation_tensor(state.c[nodes]), beam.frames[nodes]
-    )
-    first = frames[:, 0]
-    relative = np.einsum("sji,sajk->saik", first, frames)  # F_1^T F_a
-    log = vectorized.wm_to_rotation_vector(vectorized.wm_from_rotation_tensor(relative))
-    blend = np.einsum("sa,sai->si", shape, log)
-    frame = np.einsum(
-        "sij,sjk->sik",
-        first,
-        vectorized.wm_rotation_tensor(vectorized.wm_from_rotation_vector(blend)),
+    return stacked_kinematics(model, (stations,), state, motion)
+
+
+def stacked_kinematics(
+    model: Model, stations: Sequence[BeamStations], state: State, motion: Motion
+) -> StationKinematics:
+    """:func:`station_kinematics` of several beams' stations (a rotor's blades), stacked in
+    their order, in one pass of one compiled kernel."""
+    nodes = np.concatenate([st.nodes for st in stations])
+    shape = np.concatenate([st.shape for st in stations])
+    reference = np.concatenate([model.beams[st.beam].frames[st.nodes] for st in stations])
+    n = nodes.shape[0]
+    position, velocity, omega = np.empty((n, 3)), np.empty((n, 3)), np.empty((n, 3))
+    frame = np.empty((n, 3, 3))
+    _interpolate(
+        np.ascontiguousarray(shape, dtype=float),
+        np.ascontiguousarray(nodes, dtype=np.int64),
+        reference,
+        np.ascontiguousarray(model.positions, dtype=float),
+        np.ascontiguousarray(state.u, dtype=float),
+        np.ascontiguousarray(state.c, dtype=float),
+        np.ascontiguousarray(motion.velocity, dtype=float),
+        position,
+        frame,
+        velocity,
+        omega,
     )
     return StationKinematics(position, frame, velocity, omega)
+
+
+@njit(cache=True)
+def _interpolate(  # pragma: no cover (numba)
+    shape, nodes, reference, positions, u, c, nodal_velocity, position, frame, velocity, omega
+):
+    """Per station s of nodes ``nodes[s]`` with shape functions ``shape[s]`` and reference
+    frames ``reference[s]`` (module text): x, v, omega = sum_a N_a (.)_a and
+    F = F_1 exp(sum_a N_a log(F_1^T F_a)), F_a = R(c_a) E_a (log(F_1^T F_1) = 0 is left
+    out of the sum)."""
+    n_s, n_a = shape.shape
+    frames = np.empty((n_a, 3, 3))
+    turn = np.empty((3, 3))
+    relative = np.empty((3, 3))
+    blend = np.empty(3)
+    for s in range(n_s):
+        for i in range(3):
+            position[s, i] = velocity[s, i] = omega[s, i] = 0.0
+        for a in range(n_a):
+            node, weight = nodes[s, a], shape[s, a]
+            for i in range(3):
+                position[s, i] += weight * (positions[node, i] + u[node, i])
+                velocity[s, i] += weight * nodal_velocity[node, i]
+                omega[s, i] += weight * nodal_velocity[node, 3 + i]
+            rotation_tensor_into(c[node], turn)
+            for i in range(3):
+                for k in range(3):
+                    frames[a, i, k] = (
+                        turn[i, 0] * reference[s, a, 0, k]
+                        + turn[i, 1] * reference[s, a, 1, k]
+                        + turn[i, 2] * reference[s, a, 2, k]
+                    )
+        blend[:] = 0.0
+        for a in range(1, n_a):
+            for i in range(3):
+                for k in range(3):
+                    relative[i, k] = (
+                        frames[0, 0, i] * frames[a, 0, k]
+                        + frames[0, 1, i] * frames[a, 1, k]
+                        + frames[0, 2, i] * frames[a, 2, k]
+                    )
+            log = wm_to_rotation_vector(wm_from_rotation_tensor(relative))
+            for i in range(3):
+                blend[i] += shape[s, a] * log[i]
+        rotation_tensor_into(wm_from_rotation_vector(blend), turn)
+        for i in range(3):
+            for k in range(3):
+                frame[s, i, k] = (
+                    frames[0, i, 0] * turn[0, k]
+                    + frames[0, i, 1] * turn[1, k]
+                    + frames[0, i, 2] * turn[2, k]
+                )
 
 
 def nodal_loads(model: Model, stations: BeamStations, force, moment) -> np.ndarray:
@@ -115,3 +183,64 @@ def nodal_loads(model: Model, stations: BeamStations, force, moment) -> np.ndarr
     np.add.at(out[:, :3], stations.nodes, weights[..., None] * force[:, None, :])
     np.add.at(out[:, 3:], stations.nodes, weights[..., None] * moment[:, None, :])
     return out
+
+
+def element_loads(
+    stations: Sequence[BeamStations],
+    n_elements: Sequence[int],
+    per_span: np.ndarray,
+    jacobian: np.ndarray | None = None,
+):
+    """Per beam of ``stations`` (its ``n_elements``), the element blocks (ne, 6 nn) of the
+    stations' loads per span ``per_span`` (n, 6), all beams' stations stacked in order,
+    and with their kinematic ``jacobian`` (n, 6, 12) the blocks df/dq, df/dv (ne, 6 nn,
+    6 nn), else None, None (docs/theory/coupling.md (CP-2), (CP-3)):
+
+        f_a = sum_s w_s N_a(xi_s) F_s,   df_a/dq_b = sum_s w_s N_a N_b dF_s/dk_s.
+    """
+    nn = stations[0].shape.shape[1]
+    offsets = np.concatenate([[0], np.cumsum(n_elements)])
+    element = np.concatenate([st.element + o for st, o in zip(stations, offsets, strict=False)])
+    shape = np.concatenate([st.shape for st in stations])
+    width = np.concatenate([st.width for st in stations])
+    total = int(offsets[-1])
+    f = np.zeros((total, 6 * nn))
+    tangent = jacobian is not None
+    dq = np.zeros((total, 6 * nn, 6 * nn) if tangent else (0, 0, 0))
+    dv = np.zeros_like(dq)
+    _scatter(
+        element,
+        np.ascontiguousarray(shape),
+        width,
+        np.ascontiguousarray(per_span),
+        np.zeros((0, 6, 12)) if jacobian is None else np.ascontiguousarray(jacobian),
+        f,
+        dq,
+        dv,
+    )
+    parts = [slice(offsets[k], offsets[k + 1]) for k in range(len(stations))]
+    if not tangent:
+        return [(f[part], None, None) for part in parts]
+    return [(f[part], dq[part], dv[part]) for part in parts]
+
+
+@njit(cache=True)
+def _scatter(element, shape, width, per_span, jacobian, f, dq, dv):  # pragma: no cover (numba)
+    """f[e, 6a + i] += N_a w F_i and, with a non-empty ``jacobian``, dq[e, 6a + i, 6b + j]
+    += N_a N_b w dF_i/dk_j (k < 6), dv the same for k >= 6, for the station s in element e."""
+    n_s, n_a = shape.shape
+    tangent = jacobian.shape[0] > 0
+    for s in range(n_s):
+        e = element[s]
+        for a in range(n_a):
+            weight = shape[s, a] * width[s]
+            for i in range(6):
+                f[e, 6 * a + i] += weight * per_span[s, i]
+            if not tangent:
+                continue
+            for b in range(n_a):
+                pair = shape[s, a] * shape[s, b] * width[s]
+                for i in range(6):
+                    for j in range(6):
+                        dq[e, 6 * a + i, 6 * b + j] += pair * jacobian[s, i, j]
+                        dv[e, 6 * a + i, 6 * b + j] += pair * jacobian[s, i, 6 + j]

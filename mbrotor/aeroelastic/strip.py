@@ -10,9 +10,14 @@ aerodynamic damping and stiffness are implicit in the time step.
 Jacobians, for the iteration matrix only (the residual is exact; a Newton iteration with an
 approximate matrix converges to the same solution): per station, the 6 x 12 derivative of
 the station load (force, moment) with respect to its kinematics (position, frame rotation,
-velocity, angular velocity) by forward differences, the 12 perturbed copies of all stations
-in one section-load evaluation (central differences, 24 copies, on request); then the chain
-rule through the interpolation (precomputed station-to-element matrices), with a
+velocity, angular velocity). By default (``jacobian="analytic"``) it is the exact chain rule
+of :func:`aero.sections.section_loads_and_jacobian` (docs/theory/section_jacobian.md), the
+air velocity's gradient in position by forward differences of the air velocity alone (three
+shifted copies of the stations in the same air-velocity call). ``jacobian="forward"`` (or
+``"central"``, the old ``central_differences=True``) differentiates the whole section-load
+evaluation instead, the 12 (24) perturbed copies of all stations in one evaluation; the
+unsteady sections always use these copies (``"forward"`` unless ``"central"``). Then the
+chain rule through the interpolation (precomputed station-to-element matrices), with a
 station's rotation perturbation taken as sum_a N_a dpsi_a (exact to first order in the
 element's relative rotations):
 
@@ -39,9 +44,15 @@ from dataclasses import dataclass, fields, replace
 import numpy as np
 
 from aero.airfoil import Airfoil
-from aero.sections import AirData, SectionLoads, section_loads
+from aero.sections import AirData, SectionLoads, section_loads, section_loads_and_jacobian
 from elements.rotation import vectorized
-from mbrotor.aeroelastic.stations import BeamStations, StationKinematics, station_kinematics
+from mbrotor.aeroelastic.stations import (
+    BeamStations,
+    StationKinematics,
+    element_loads,
+    stacked_kinematics,
+    station_kinematics,
+)
 from mbrotor.aeroelastic.unsteady_sections import (
     SectionInputs,
     SectionResponse,
@@ -134,12 +145,23 @@ class StripAero(_UnsteadyStates):
         self.geometry = geometry
         self.air = air
         self.air_velocity = air_velocity
-        self.central = bool(options.pop("central_differences", False))
+        central = bool(options.pop("central_differences", False))
+        self.jacobian = options.pop("jacobian", "central" if central else "analytic")
+        if self.jacobian not in JACOBIANS:
+            raise ValueError(f"jacobian must be one of {JACOBIANS}, got {self.jacobian!r}")
         self.options = options  # yawed_drag, noncirculatory_pitch_rate of section_loads
-        self._scatter_cache = None
         self.unsteady_settings: UnsteadySettings | None = None
         self.unsteady: UnsteadySections | None = None  # this blade's own, used alone
         self.use_unsteady(unsteady)
+
+    @property
+    def central(self) -> bool:
+        """Central differences for the Jacobian (setting False restores the analytic one)."""
+        return self.jacobian == "central"
+
+    @central.setter
+    def central(self, value: bool) -> None:
+        self.jacobian = "central" if value else "analytic"
 
     def use_unsteady(self, settings: UnsteadySettings | None) -> None:
         """Unsteady sections with ``settings`` (unsettled), or none (quasi-steady)."""
@@ -166,43 +188,62 @@ class StripAero(_UnsteadyStates):
         """Element load blocks (ne, 6 nn) and, with ``tangent``, df/dq and df/dv
         (docs/theory/coupling.md (CP-2), (CP-3))."""
         kin = station_kinematics(model, self.stations, state, motion)
-        sl = self.loads(kin, time)
-        per_span = np.concatenate([sl.force, sl.moment_vector], axis=1)
-        jac = None
-        if tangent:
-            jac = kinematic_jacobian(
-                lambda k, copies: self.loads(k, time, copies), kin, per_span, self.central
-            )
+        per_span, jac = strip_terms(self, self.geometry, kin, time, self.unsteady, tangent)
         return self.assemble(model, per_span, jac)
 
     def assemble(self, model: Model, per_span: np.ndarray, jac: np.ndarray | None):
         """Element blocks of station loads per span (n, 6) and, given their kinematic
         Jacobian (n, 6, 12), df/dq and df/dv (module text; docs/theory/coupling.md (CP-2),
-        (CP-3))."""
-        ne, nn = model.beams[self.beam].connectivity.shape
-        loads_to, pairs_to = self._scatter(ne)
-        f = (loads_to @ per_span).reshape(ne, 6 * nn)  # sum_s w_s N_a(xi_s) F_s
-        if jac is None:
-            return f, None, None
-        blocks = (pairs_to @ jac.reshape(len(self.stations), 72)).reshape(ne, nn, nn, 6, 12)
-        blocks = blocks.transpose(0, 1, 3, 2, 4)  # (e, a, i, b, j)
-        shape = (ne, 6 * nn, 6 * nn)
-        return f, blocks[..., :6].reshape(shape), blocks[..., 6:].reshape(shape)
+        (CP-3); :func:`mbrotor.aeroelastic.stations.element_loads`)."""
+        ne = model.beams[self.beam].n_elements
+        return element_loads([self.stations], [ne], per_span, jac)[0]
 
-    def _scatter(self, ne: int):
-        """Station-to-element matrices: loads (ne nn, n) with w_s N_a(xi_s) and pairs
-        (ne nn nn, n) with w_s N_a(xi_s) N_b(xi_s) (built once per element count)."""
-        if self._scatter_cache is None or self._scatter_cache[0] != ne:
-            st = self.stations
-            n, nn = st.shape.shape
-            s = np.arange(n)
-            loads_to = np.zeros((ne, nn, n))
-            loads_to[st.element, :, s] = st.shape * st.width[:, None]
-            pairs_to = np.zeros((ne, nn, nn, n))
-            pair = st.shape[:, :, None] * st.shape[:, None, :] * st.width[:, None, None]
-            pairs_to[st.element, :, :, s] = pair
-            self._scatter_cache = (ne, loads_to.reshape(ne * nn, n), pairs_to.reshape(-1, n))
-        return self._scatter_cache[1], self._scatter_cache[2]
+
+#: the Jacobian of the station loads: exact chain rule, or differences of whole evaluations
+JACOBIANS = ("analytic", "forward", "central")
+
+
+def strip_terms(
+    blade: StripAero,
+    geometry: SectionGeometry,
+    kin: StationKinematics,
+    time: float,
+    unsteady: UnsteadySections | None,
+    tangent: bool,
+):
+    """Station loads per span (n, 6) and, with ``tangent``, their kinematic Jacobian
+    (n, 6, 12) as ``blade.jacobian`` says (module text), else None."""
+    if tangent and blade.jacobian == "analytic" and unsteady is None:
+        sl, jac = strip_loads_and_jacobian(blade, geometry, kin, time)
+        return np.concatenate([sl.force, sl.moment_vector], axis=1), jac
+    sl = strip_loads(blade, geometry, kin, time, 1, unsteady)
+    per_span = np.concatenate([sl.force, sl.moment_vector], axis=1)
+    if not tangent:
+        return per_span, None
+    jac = kinematic_jacobian(
+        lambda k, copies: strip_loads(blade, geometry, k, time, copies, unsteady),
+        kin,
+        per_span,
+        blade.jacobian == "central",
+    )
+    return per_span, jac
+
+
+def strip_loads_and_jacobian(
+    blade: StripAero, geometry: SectionGeometry, kin: StationKinematics, time: float
+) -> tuple[SectionLoads, np.ndarray]:
+    """Quasi-steady section loads and their exact kinematic Jacobian (n, 6, 12)
+    (:func:`aero.sections.section_loads_and_jacobian`); the air velocity's gradient
+    d u_air/d x by forward differences, with the position step of
+    :func:`kinematic_jacobian`, all shifted copies in one air-velocity call with the
+    stations themselves."""
+    n = kin.position.shape[0]
+    h = 1e-6 * max(float(np.max(np.abs(kin.position), initial=0.0)), 1.0)
+    shifted = [kin.position] + [kin.position + h * axis for axis in np.eye(3)]
+    air = blade.air_velocity(np.concatenate(shifted), time)
+    base = air[:n]
+    gradient = np.transpose((air[n:].reshape(3, n, 3) - base) / h, (1, 2, 0))  # [s, i, j]
+    return _sections(blade, kin, base, gradient, *_section_arguments(geometry, 1))
 
 
 def kinematic_jacobian(loads, kin: StationKinematics, base: np.ndarray, central: bool = False):
@@ -251,7 +292,7 @@ class StripAeroGroup(_UnsteadyStates):
                 b.air == first.air
                 and b.air_velocity == first.air_velocity
                 and b.options == first.options
-                and b.central == first.central
+                and b.jacobian == first.jacobian
                 and b.unsteady_settings == first.unsteady_settings
                 and list(b.geometry.airfoils) == list(first.geometry.airfoils)
                 and (b.geometry.airfoil_index is None) == (first.geometry.airfoil_index is None)
@@ -285,10 +326,11 @@ class StripAeroGroup(_UnsteadyStates):
 
     def _evaluate(self, model: Model, state: State, motion: Motion, time: float):
         """Every blade's station kinematics, all stations stacked, their loads and inputs."""
-        kins = [station_kinematics(model, b.stations, state, motion) for b in self.blades]
-        kin = StationKinematics(
-            *(np.concatenate([getattr(k, f) for k in kins]) for f in _KINEMATIC_FIELDS)
-        )
+        kin = stacked_kinematics(model, [b.stations for b in self.blades], state, motion)
+        kins = [
+            StationKinematics(*(getattr(kin, f)[part] for f in _KINEMATIC_FIELDS))
+            for part in self._parts()
+        ]
         loads, inputs = strip_evaluation(self.blades[0], self.geometry, kin, time, 1, self.unsteady)
         return kins, kin, loads, inputs
 
@@ -314,17 +356,14 @@ class StripAeroGroup(_UnsteadyStates):
 
     def beam_terms(self, model: Model, state: State, motion: Motion, time: float, tangent):
         """Per beam of ``beams``, (f, df/dq, df/dv) as :meth:`StripAero.element_terms`."""
-        _, kin, sl, _ = self._evaluate(model, state, motion, time)
-        first = self.blades[0]
-        per_span = np.concatenate([sl.force, sl.moment_vector], axis=1)
-        jac = None
-        if tangent:
-            jac = kinematic_jacobian(
-                lambda k, copies: strip_loads(first, self.geometry, k, time, copies, self.unsteady),
-                kin,
-                per_span,
-                first.central,
-            )
+        kin = stacked_kinematics(model, [b.stations for b in self.blades], state, motion)
+        per_span, jac = strip_terms(
+            self.blades[0], self.geometry, kin, time, self.unsteady, tangent
+        )
+        stations = [b.stations for b in self.blades]
+        n_elements = [model.beams[b].n_elements for b in self.beams]
+        if len({st.shape.shape[1] for st in stations}) == 1:  # one element order: one pass
+            return element_loads(stations, n_elements, per_span, jac)
         return [
             blade.assemble(model, per_span[part], None if jac is None else jac[part])
             for blade, part in zip(self.blades, self._parts(), strict=True)
@@ -355,13 +394,7 @@ def strip_evaluation(
 ) -> tuple[SectionLoads, SectionInputs | None]:
     """:func:`strip_loads` and the unsteady model's inputs at the stations (None without
     the model)."""
-    g = geometry
-    airfoil = g.airfoils[0] if g.airfoil_index is None else list(g.airfoils)
-    index = g.airfoil_index
-    chord, offset = np.asarray(g.chord, float), np.asarray(g.offset, float)
-    if copies > 1:
-        chord, offset = np.tile(chord, copies), np.tile(offset, copies)
-        index = None if index is None else np.tile(index, copies)
+    airfoil, index, chord, offset = _section_arguments(geometry, copies)
     air_velocity = blade.air_velocity(kin.position, time)
     inputs = response = None
     if unsteady is not None:
@@ -371,22 +404,33 @@ def strip_evaluation(
         response = unsteady.evaluate(inputs, time)
         if response is not None:
             air_velocity = _effective_air_velocity(kin.frame, air_velocity, inputs, response)
-    loads = section_loads(
-        kin.frame,
-        kin.velocity,
-        kin.angular_velocity,
-        air_velocity,
-        chord,
-        offset,
-        airfoil,
-        blade.air,
-        airfoil_index=index,
-        validate=False,  # the interpolated kinematics are finite and orthonormal
-        **blade.options,
-    )
+    loads = _sections(blade, kin, air_velocity, None, airfoil, index, chord, offset)[0]
     if response is not None:
         loads = _with_impulsive(loads, kin.frame, chord, offset, blade.air, response)
     return loads, inputs
+
+
+def _sections(blade, kin, air_velocity, gradient, airfoil, index, chord, offset):
+    """(section_loads, None) at the stations in ``air_velocity``, or with the air
+    velocity's ``gradient`` (section_loads_and_jacobian), in the blade's air and options."""
+    args = (kin.frame, kin.velocity, kin.angular_velocity, air_velocity)
+    # the interpolated kinematics are finite and orthonormal: no validation
+    options = dict(airfoil_index=index, validate=False, **blade.options)
+    if gradient is None:
+        return section_loads(*args, chord, offset, airfoil, blade.air, **options), None
+    return section_loads_and_jacobian(*args, gradient, chord, offset, airfoil, blade.air, **options)
+
+
+def _section_arguments(g: SectionGeometry, copies: int):
+    """(airfoil or airfoils, airfoil index, chord, offset) of ``copies`` stacked copies of
+    the stations, as :func:`aero.sections.section_loads` takes them."""
+    airfoil = g.airfoils[0] if g.airfoil_index is None else list(g.airfoils)
+    index = g.airfoil_index
+    chord, offset = np.asarray(g.chord, float), np.asarray(g.offset, float)
+    if copies > 1:
+        chord, offset = np.tile(chord, copies), np.tile(offset, copies)
+        index = None if index is None else np.tile(index, copies)
+    return airfoil, index, chord, offset
 
 
 def _effective_air_velocity(frame, air_velocity, inputs: SectionInputs, response: SectionResponse):
