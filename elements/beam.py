@@ -109,17 +109,31 @@ def relative_rotations(c):
     (B7). rel[0] = 0. Both are the inputs of :func:`interpolated_rotation`.
     """
     nn = c.shape[0]
-    neg = -c[0]
-    r1t = np.empty((3, 3))
-    hinv = np.empty((3, 3))
-    rotation_tensor_into(neg, r1t)
     rel = np.empty((nn, 3))
     t = np.empty((nn, 3, 3))
-    for a in range(nn):
+    relative_rotations_into(c, rel, t, np.empty((3, 3, 3)))
+    return rel, t
+
+
+@njit(**_JIT)
+def relative_rotations_into(c, rel, t, work):
+    """:func:`relative_rotations` into rel (nn, 3) and t (nn, 3, 3), without allocating;
+    work (3, 3, 3) is scratch (R(c_1)^T in work[0])."""
+    r1t, hinv, neg = work[0], work[1], work[2, 0]
+    for i in range(3):
+        neg[i] = -c[0, i]
+    rotation_tensor_into(neg, r1t)
+    for a in range(c.shape[0]):
         compose_into(neg, c[a], rel[a])
         tangent_inverse_into(rel[a], hinv)
         matmul_into(hinv, r1t, t[a])
-    return rel, t
+
+
+@njit(**_JIT)
+def _element_rotations(nn):
+    """rel (nn, 3), t (nn, 3, 3), R(c_1) (3, 3) of one element and the scratch of
+    :func:`relative_rotations_into`."""
+    return np.empty((nn, 3)), np.empty((nn, 3, 3)), np.empty((3, 3)), np.empty((3, 3, 3))
 
 
 @njit(**_JIT)
@@ -262,71 +276,118 @@ def beam_elastic(u, c, h, dh, w, t0, r0, cstar, tangent=True):
     (returned with shape (ne, 0, 0)).
     """
     ne, nn = u.shape[0], u.shape[1]
-    ng = h.shape[0]
     nd = 6 * nn
     res = np.zeros((ne, nd))
     tan = np.zeros((ne, nd, nd)) if tangent else np.zeros((ne, 0, 0))
-    rot, k, dphi, dk, mats, vecs = rotation_work(nn)
-    r1, q = np.empty((3, 3)), np.empty((3, 3))
-    xp, rt0, nx = np.empty(3), np.empty(3), np.empty(3)
-    strain, force = np.empty(6), np.empty(6)
-    cs, work6, geo = np.empty((6, 6)), np.empty((6, 6)), np.empty((6, 3))
-    dforce, xdf = np.empty((6, nd)), np.empty((3, nd))
-    level = 2 if tangent else 0
+    work = _elastic_work(nn)
+    rotation = rotation_work(nn)
+    rel, t, r1, scratch = _element_rotations(nn)
     for el in range(ne):
-        rel, t = relative_rotations(c[el])
+        relative_rotations_into(c[el], rel, t, scratch)
         rotation_tensor_into(c[el, 0], r1)
-        for g in range(ng):
-            hg = h[g]
-            dg = dh[el, g]
-            interpolated_rotation(r1, rel, t, hg, dg, level, rot, k, dphi, dk, mats, vecs)
-            for i in range(3):
-                acc = t0[el, g, i]
-                for a in range(nn):
-                    acc += dg[a] * u[el, a, i]
-                xp[i] = acc
-            matmul_into(rot, r0[el, g], q)
-            matvec_into(rot, t0[el, g], rt0)
-            for i in range(3):
-                strain[i] = xp[i] - rt0[i]
-                strain[3 + i] = k[i]
-            rotate_6x6(q, cstar[el, g], cs, work6)
-            matvec_into(cs, strain, force)
-            cross_into(force[0:3], xp, nx)
-            wg = w[el, g]
-            for a in range(nn):
-                ia = 6 * a
-                wd = wg * dg[a]
-                wh = wg * hg[a]
-                for i in range(3):
-                    res[el, ia + i] += wd * force[i]
-                    res[el, ia + 3 + i] += wd * force[3 + i] + wh * nx[i]
-            if not tangent:
-                continue
-            _elastic_force_variation(cs, force, xp, k, dg, dphi, dk, geo, dforce)
-            for j in range(nd):  # x'~ dN, shared by every test function
-                xdf[0, j] = xp[1] * dforce[2, j] - xp[2] * dforce[1, j]
-                xdf[1, j] = xp[2] * dforce[0, j] - xp[0] * dforce[2, j]
-                xdf[2, j] = xp[0] * dforce[1, j] - xp[1] * dforce[0, j]
-            n0, n1, n2 = force[0], force[1], force[2]
-            for a in range(nn):
-                ia = 6 * a
-                wd = wg * dg[a]
-                wh = wg * hg[a]
-                for i in range(3):
-                    for j in range(nd):
-                        tan[el, ia + i, j] += wd * dforce[i, j]
-                        tan[el, ia + 3 + i, j] += wd * dforce[3 + i, j] - wh * xdf[i, j]
-                for b in range(nn):  # + h_a h_b' N~ on the du columns
-                    f = wh * dg[b]
-                    ib = 6 * b
-                    tan[el, ia + 3, ib + 1] -= f * n2
-                    tan[el, ia + 3, ib + 2] += f * n1
-                    tan[el, ia + 4, ib + 0] += f * n2
-                    tan[el, ia + 4, ib + 2] -= f * n0
-                    tan[el, ia + 5, ib + 0] -= f * n1
-                    tan[el, ia + 5, ib + 1] += f * n0
+        _elastic_element(
+            u[el],
+            rel,
+            t,
+            r1,
+            h,
+            dh[el],
+            w[el],
+            t0[el],
+            r0[el],
+            cstar[el],
+            1.0,
+            tangent,
+            res[el],
+            tan[el],
+            work,
+            rotation,
+        )
     return res, tan
+
+
+@njit(**_JIT)
+def _elastic_work(nn):
+    """Scratch of :func:`_elastic_element` for an element of nn nodes."""
+    nd = 6 * nn
+    return (
+        np.empty((3, 3)),  # q
+        np.empty((3, 3)),  # xp, rt0, nx
+        np.empty((2, 6)),  # strain, force
+        np.empty((2, 6, 6)),  # cs, work6
+        np.empty((6, 3)),  # geo
+        np.empty((6, nd)),  # dforce
+        np.empty((3, nd)),  # xdf
+    )
+
+
+@njit(**_JIT)
+def _elastic_element(
+    u, rel, t, r1, h, dh, w, t0, r0, cstar, factor, tangent, res, tan, work, rotation
+):
+    """One element of :func:`beam_elastic` (its arrays without the element axis; rel, t of
+    :func:`relative_rotations`, r1 = R(c_1)): adds the residual (B5) into res (nd,) and
+    ``factor`` times the tangent (B12) into tan (nd, nd)."""
+    nn = u.shape[0]
+    ng = h.shape[0]
+    nd = 6 * nn
+    rot, k, dphi, dk, mats, vecs = rotation
+    q, vec3, vec6, mat6, geo, dforce, xdf = work
+    xp, rt0, nx = vec3[0], vec3[1], vec3[2]
+    strain, force = vec6[0], vec6[1]
+    cs, work6 = mat6[0], mat6[1]
+    level = 2 if tangent else 0
+    for g in range(ng):
+        hg = h[g]
+        dg = dh[g]
+        interpolated_rotation(r1, rel, t, hg, dg, level, rot, k, dphi, dk, mats, vecs)
+        for i in range(3):
+            acc = t0[g, i]
+            for a in range(nn):
+                acc += dg[a] * u[a, i]
+            xp[i] = acc
+        matmul_into(rot, r0[g], q)
+        matvec_into(rot, t0[g], rt0)
+        for i in range(3):
+            strain[i] = xp[i] - rt0[i]
+            strain[3 + i] = k[i]
+        rotate_6x6(q, cstar[g], cs, work6)
+        matvec_into(cs, strain, force)
+        cross_into(force[0:3], xp, nx)
+        wg = w[g]
+        for a in range(nn):
+            ia = 6 * a
+            wd = wg * dg[a]
+            wh = wg * hg[a]
+            for i in range(3):
+                res[ia + i] += wd * force[i]
+                res[ia + 3 + i] += wd * force[3 + i] + wh * nx[i]
+        if not tangent:
+            continue
+        _elastic_force_variation(cs, force, xp, k, dg, dphi, dk, geo, dforce)
+        for j in range(nd):  # x'~ dN, shared by every test function
+            xdf[0, j] = xp[1] * dforce[2, j] - xp[2] * dforce[1, j]
+            xdf[1, j] = xp[2] * dforce[0, j] - xp[0] * dforce[2, j]
+            xdf[2, j] = xp[0] * dforce[1, j] - xp[1] * dforce[0, j]
+        n0, n1, n2 = force[0], force[1], force[2]
+        wg *= factor
+        for a in range(nn):
+            ia = 6 * a
+            wd = wg * dg[a]
+            wh = wg * hg[a]
+            for i in range(3):
+                for j in range(nd):
+                    tan[ia + i, j] += wd * dforce[i, j]
+                    tan[ia + 3 + i, j] += wd * dforce[3 + i, j] - wh * xdf[i, j]
+            for b in range(nn):  # + h_a h_b' N~ on the du columns
+                f = wh * dg[b]
+                ib = 6 * b
+                tan[ia + 3, ib + 1] -= f * n2
+                tan[ia + 3, ib + 2] += f * n1
+                tan[ia + 4, ib + 0] += f * n2
+                tan[ia + 4, ib + 2] -= f * n0
+                tan[ia + 5, ib + 0] -= f * n1
+                tan[ia + 5, ib + 1] += f * n0
 
 
 @njit(**_JIT)
@@ -465,40 +526,35 @@ def beam_inertial(c, omega, acc, alpha, h, w, r0, mstar, tangent=True):
     shape = (ne, nd, nd) if tangent else (ne, 0, 0)
     res = np.zeros((ne, nd))
     mass, gyro, stiff = np.zeros(shape), np.zeros(shape), np.zeros(shape)
-    rot, k, dphi, dk, mats, vecs = rotation_work(nn)
-    r1, q = np.empty((3, 3)), np.empty((3, 3))
-    ms, work6 = np.empty((6, 6)), np.empty((6, 6))
-    point = np.empty((3, 3))  # interpolated omega, acc, alpha
-    load, gpt, kpt = np.empty(6), np.empty((6, 6)), np.empty((6, 3))
-    inertia_mats, inertia_vecs = inertial_work()
-    kphi = np.empty((nn, 6, 3))
+    rotation = rotation_work(nn)
+    work = _inertial_work(nn)
+    ms, point, load, gpt, kpt, kphi = work[2][0], work[3], work[4], work[5], work[6], work[7]
+    rel, t, r1, scratch = _element_rotations(nn)
     for el in range(ne):
-        rel, t = relative_rotations(c[el])
+        relative_rotations_into(c[el], rel, t, scratch)
         rotation_tensor_into(c[el, 0], r1)
         for g in range(ng):
             hg = h[g]
-            interpolated_rotation(r1, rel, t, hg, hg, int(tangent), rot, k, dphi, dk, mats, vecs)
-            matmul_into(rot, r0[el, g], q)
-            rotate_6x6(q, mstar[el, g], ms, work6)
-            for i in range(3):
-                point[:, i] = 0.0
-                for a in range(nn):
-                    point[0, i] += hg[a] * omega[el, a, i]
-                    point[1, i] += hg[a] * acc[el, a, i]
-                    point[2, i] += hg[a] * alpha[el, a, i]
+            _inertial_point(
+                rel,
+                t,
+                r1,
+                hg,
+                r0[el, g],
+                mstar[el, g],
+                omega[el],
+                acc[el],
+                alpha[el],
+                int(tangent),
+                work,
+                rotation,
+            )
             if tangent:
                 rigid_inertial_into(
-                    ms,
-                    point[0],
-                    point[1],
-                    point[2],
-                    tangent,
-                    load,
-                    gpt,
-                    kpt,
-                    inertia_mats,
-                    inertia_vecs,
+                    ms, point[0], point[1], point[2], True, load, gpt, kpt, *work[8:10]
                 )
+                for b in range(nn):
+                    matmul_into(kpt, rotation[2][b], kphi[b])
             else:
                 _inertial_load(ms, point, load)
             wq = w[el, g]
@@ -508,8 +564,6 @@ def beam_inertial(c, omega, acc, alpha, h, w, r0, mstar, tangent=True):
                     res[el, 6 * a + i] += wa * load[i]
             if not tangent:
                 continue
-            for b in range(nn):
-                matmul_into(kpt, dphi[b], kphi[b])
             for a in range(nn):
                 ia = 6 * a
                 wa = wq * hg[a]
@@ -523,6 +577,247 @@ def beam_inertial(c, omega, acc, alpha, h, w, r0, mstar, tangent=True):
                         for j in range(3):
                             stiff[el, ia + i, ib + 3 + j] += wa * kphi[b, i, j]
     return res, mass, gyro, stiff
+
+
+@njit(**_JIT)
+def _inertial_work(nn):
+    """Scratch of :func:`_inertial_point` and :func:`_inertial_element` (nn nodes)."""
+    inertia_mats, inertia_vecs = inertial_work()
+    return (
+        np.empty((8, 3, 3)),  # scratch of _inertial_tangent
+        np.empty((3, 3)),  # q
+        np.empty((3, 6, 6)),  # spatial mass ms, scratch, d gyro + m ms
+        np.empty((3, 3)),  # interpolated omega, acc, alpha
+        np.empty(6),  # load
+        np.empty((6, 6)),  # gyroscopic matrix at the point
+        np.empty((6, 3)),  # orientation stiffness at the point
+        np.empty((nn, 6, 3)),  # its product with each dphi_b
+        inertia_mats,
+        inertia_vecs,
+        np.empty((nn, 6, 6)),  # per column node: the combined point matrix
+    )
+
+
+@njit(**_JIT)
+def _inertial_point(rel, t, r1, hg, r0, mstar, omega, acc, alpha, level, work, rotation):
+    """At one point of an element (rel, t of :func:`relative_rotations`, r1 = R(c_1)): the
+    rotation and its variations to ``level`` (:func:`interpolated_rotation`), the spatial mass
+    (B2) into work[2][0] and the interpolated omega, acc, alpha into work[3] (3, 3).
+    omega, acc, alpha: nodal (nn, 3)."""
+    nn = rel.shape[0]
+    rot, k, dphi, dk, mats, vecs = rotation
+    q, mat6, point = work[1], work[2], work[3]
+    interpolated_rotation(r1, rel, t, hg, hg, level, rot, k, dphi, dk, mats, vecs)
+    matmul_into(rot, r0, q)
+    rotate_6x6(q, mstar, mat6[0], mat6[1])
+    for i in range(3):
+        point[:, i] = 0.0
+        for a in range(nn):
+            point[0, i] += hg[a] * omega[a, i]
+            point[1, i] += hg[a] * acc[a, i]
+            point[2, i] += hg[a] * alpha[a, i]
+
+
+@njit(**_JIT)
+def _skew_at(out, n, v0, v1, v2):
+    """out[n] = skew matrix of (v0, v1, v2); no view, no allocation."""
+    out[n, 0, 0] = out[n, 1, 1] = out[n, 2, 2] = 0.0
+    out[n, 0, 1], out[n, 0, 2] = -v2, v1
+    out[n, 1, 0], out[n, 1, 2] = v2, -v0
+    out[n, 2, 0], out[n, 2, 1] = -v1, v0
+
+
+@njit(**_JIT)
+def _inertial_tangent(ms, point, gyro, stiff, sk):
+    """The gyroscopic matrix (6, 6) and orientation stiffness (6, 3) of
+    :func:`elements.inertia.rigid_inertial_into` (D3 differentiated) as scalar loops (its
+    array views and slices cost more than its arithmetic here). ms: spatial mass (6, 6) with
+    m eta~ = ms[3:6, :3] and rho = ms[3:6, 3:6]; point: omega, a, alpha (3, 3); sk (8, 3, 3)
+    scratch."""
+    w0, w1, w2 = point[0, 0], point[0, 1], point[0, 2]
+    e0, e1, e2 = ms[5, 1], ms[3, 2], ms[4, 0]  # m eta
+    b0, b1, b2 = point[2, 0], point[2, 1], point[2, 2]
+    rw0 = 0.0 + ms[3, 3] * w0 + ms[3, 4] * w1 + ms[3, 5] * w2  # rho omega
+    rw1 = 0.0 + ms[4, 3] * w0 + ms[4, 4] * w1 + ms[4, 5] * w2
+    rw2 = 0.0 + ms[5, 3] * w0 + ms[5, 4] * w1 + ms[5, 5] * w2
+    ra0 = 0.0 + ms[3, 3] * b0 + ms[3, 4] * b1 + ms[3, 5] * b2  # rho alpha
+    ra1 = 0.0 + ms[4, 3] * b0 + ms[4, 4] * b1 + ms[4, 5] * b2
+    ra2 = 0.0 + ms[5, 3] * b0 + ms[5, 4] * b1 + ms[5, 5] * b2
+    _skew_at(sk, 0, w0, w1, w2)
+    _skew_at(sk, 1, b0, b1, b2)
+    _skew_at(sk, 2, point[1, 0], point[1, 1], point[1, 2])
+    _skew_at(sk, 3, rw0, rw1, rw2)
+    _skew_at(sk, 4, ra0, ra1, ra2)
+    _skew_at(sk, 5, w1 * e2 - w2 * e1, w2 * e0 - w0 * e2, w0 * e1 - w1 * e0)  # (omega x m eta)~
+    for i in range(3):
+        for j in range(3):
+            w_e = w_rho = w_w = 0.0
+            for k in range(3):
+                w_e += sk[0, i, k] * ms[3 + k, j]
+                w_rho += sk[0, i, k] * ms[3 + k, 3 + j]
+                w_w += sk[0, i, k] * sk[0, k, j]
+            gyro[i, j] = gyro[3 + i, j] = 0.0
+            gyro[i, 3 + j] = -sk[5, i, j] - w_e  # -(omega~ m eta)~ - omega~ m eta~
+            gyro[3 + i, 3 + j] = w_rho - sk[3, i, j]  # omega~ rho - (rho omega)~
+            sk[6, i, j] = w_rho
+            sk[7, i, j] = sk[1, i, j] + w_w  # alpha~ + omega~ omega~
+    for i in range(3):
+        for j in range(3):
+            force = moment = 0.0
+            for k in range(3):
+                force -= sk[7, i, k] * ms[3 + k, j]
+                moment += (
+                    sk[2, i, k] * ms[3 + k, j]
+                    + ms[3 + i, 3 + k] * sk[1, k, j]
+                    + sk[6, i, k] * sk[0, k, j]
+                    - sk[0, i, k] * sk[3, k, j]
+                )
+            stiff[i, j] = force  # -(alpha~ + omega~ omega~) m eta~
+            # a~ m eta~ + rho alpha~ + omega~ rho omega~ - omega~ (rho omega)~ - (rho alpha)~
+            stiff[3 + i, j] = moment - sk[4, i, j]
+
+
+@njit(**_JIT)
+def _inertial_element(
+    rel, t, r1, omega, acc, alpha, h, w, r0, mstar, factors, transform, res, mat, work, rotation
+):
+    """One element of :func:`beam_inertial` with its matrices combined: adds the residual
+    into res (nd,) and s K + (d G + m M) T into mat (nd, nd) (``factors`` = (s, d, m), T the
+    per-node column transform ``transform`` (nn, 3, 3) of the rotation columns; mat of
+    shape (0, 0) skips the matrix). Per point, column block b of the sum is
+    w h_a [h_b (d G + m M)[:, :3], h_b (d G + m M)[:, 3:] T_b + s K dphi_b] (B14)."""
+    nn = rel.shape[0]
+    ng = h.shape[0]
+    tangent = mat.shape[0] > 0
+    s, d, m = factors
+    ms, dyn, point, load, gpt, kpt = work[2][0], work[2][2], work[3], work[4], work[5], work[6]
+    kphi, column, dphi = work[7], work[10], rotation[2]
+    for g in range(ng):
+        hg = h[g]
+        _inertial_point(
+            rel, t, r1, hg, r0[g], mstar[g], omega, acc, alpha, int(tangent), work, rotation
+        )
+        _inertial_load(ms, point, load)
+        if tangent:
+            _inertial_tangent(ms, point, gpt, kpt, work[0])
+            for b in range(nn):
+                matmul_into(kpt, dphi[b], kphi[b])
+        wq = w[g]
+        for a in range(nn):
+            wa = wq * hg[a]
+            for i in range(6):
+                res[6 * a + i] += wa * load[i]
+        if not tangent:
+            continue
+        for i in range(6):
+            for j in range(6):
+                dyn[i, j] = d * gpt[i, j] + m * ms[i, j]
+        for b in range(nn):
+            hb = hg[b]
+            tb = transform[b]
+            for i in range(6):
+                for j in range(3):
+                    column[b, i, j] = hb * dyn[i, j]
+                    column[b, i, 3 + j] = (
+                        hb * (dyn[i, 3] * tb[0, j] + dyn[i, 4] * tb[1, j] + dyn[i, 5] * tb[2, j])
+                        + s * kphi[b, i, j]
+                    )
+        for a in range(nn):
+            ia = 6 * a
+            wa = wq * hg[a]
+            for b in range(nn):
+                ib = 6 * b
+                for i in range(6):
+                    for j in range(6):
+                        mat[ia + i, ib + j] += wa * column[b, i, j]
+
+
+@njit(**_JIT)
+def beam_dynamic(
+    nodes, u, c, velocity, acceleration, transform, elastic, inertial, factors, tangent
+):
+    """Elastic plus inertial residual and iteration-matrix blocks of a batch of elements.
+
+    The blocks :func:`beam_elastic` and :func:`beam_inertial` give, summed in one pass:
+    residual (ne, 6nn) and s (K_e + K_i) + (d G + m M) T (ne, 6nn, 6nn), ``factors`` =
+    (s, d, m), T the per-node column transform of the rotation columns (docs/theory/
+    dynamics.md (D11)). The nodal arrays are global and read through ``nodes`` (ne, nn):
+    u, c (n, 3), velocity and acceleration (n, 6) [linear; angular], transform (n, 3, 3)
+    (or (0, 3, 3) for the identity). ``elastic`` = (h, dh, w, t0, r0, cstar) and ``inertial``
+    = (h, w, r0, mstar), the arrays of the two quadratures as in those kernels.
+    ``tangent=False`` gives the residual alone (the matrix blocks (ne, 0, 0)). Also returns
+    the largest |entry| of the elastic and of the inertial residual blocks.
+    """
+    eh, edh, ew, et0, er0, ecs = elastic
+    ih, iw, ir0, ims = inertial
+    ne, nn = nodes.shape
+    nd = 6 * nn
+    res = np.zeros((ne, nd))
+    mat = np.zeros((ne, nd, nd)) if tangent else np.zeros((ne, 0, 0))
+    local = np.empty((5, nn, 3))  # u, c, omega, acc, alpha of the element's nodes
+    columns = np.zeros((nn, 3, 3))
+    for a in range(nn):
+        for i in range(3):
+            columns[a, i, i] = 1.0
+    parts = np.empty((2, nd))  # elastic and inertial residual of one element
+    e_work, i_work, rotation = _elastic_work(nn), _inertial_work(nn), rotation_work(nn)
+    rel, t, r1, scratch = _element_rotations(nn)
+    peak_elastic, peak_inertial = 0.0, 0.0
+    for el in range(ne):
+        for a in range(nn):
+            n = nodes[el, a]
+            for i in range(3):
+                local[0, a, i] = u[n, i]
+                local[1, a, i] = c[n, i]
+                local[2, a, i] = velocity[n, 3 + i]
+                local[3, a, i] = acceleration[n, i]
+                local[4, a, i] = acceleration[n, 3 + i]
+            if transform.shape[0]:
+                columns[a] = transform[n]
+        parts[:] = 0.0
+        relative_rotations_into(local[1], rel, t, scratch)  # shared by both quadratures
+        rotation_tensor_into(local[1, 0], r1)
+        _elastic_element(
+            local[0],
+            rel,
+            t,
+            r1,
+            eh,
+            edh[el],
+            ew[el],
+            et0[el],
+            er0[el],
+            ecs[el],
+            factors[0],
+            tangent,
+            parts[0],
+            mat[el],
+            e_work,
+            rotation,
+        )
+        _inertial_element(
+            rel,
+            t,
+            r1,
+            local[2],
+            local[3],
+            local[4],
+            ih,
+            iw[el],
+            ir0[el],
+            ims[el],
+            factors,
+            columns,
+            parts[1],
+            mat[el],
+            i_work,
+            rotation,
+        )
+        for i in range(nd):
+            res[el, i] = parts[0, i] + parts[1, i]
+            peak_elastic = max(peak_elastic, abs(parts[0, i]))
+            peak_inertial = max(peak_inertial, abs(parts[1, i]))
+    return res, mat, peak_elastic, peak_inertial
 
 
 @njit(**_JIT)
@@ -865,6 +1160,24 @@ class BeamBatch:
         g = self._gather
         return beam_elastic(
             g(u), g(c), q.h, q.dh, q.weight, q.tangent, q.frame, q.stiffness, tangent
+        )
+
+    def dynamic_forces(self, u, c, velocity, acceleration, factors, transform, tangent=True):
+        """:func:`beam_dynamic` of every element of the batch: residual and iteration-matrix
+        blocks, the largest elastic and inertial residual entries. Nodal arrays are global:
+        u, c (n, 3), velocity, acceleration (n, 6), transform (n, 3, 3) or (0, 3, 3)."""
+        e, i = self.elastic, self.inertial
+        return beam_dynamic(
+            self.connectivity,
+            u,
+            c,
+            velocity,
+            acceleration,
+            transform,
+            (e.h, e.dh, e.weight, e.tangent, e.frame, e.stiffness),
+            (i.h, i.weight, i.frame, i.mass),
+            factors,
+            tangent,
         )
 
     def inertial_forces(self, c, omega, acc, alpha, tangent: bool = True):

@@ -147,6 +147,16 @@ def band_lu(band, kl, ku, pivots, lower, extent):
 
 
 @njit(**_JIT)
+def band_from_entries(data, take, positions, n, width):
+    """Band storage (n, width) for :func:`band_lu`: zeros with data[take[i]] at the flat
+    position positions[i]."""
+    band = np.zeros(n * width)
+    for i in range(take.shape[0]):
+        band[positions[i]] = data[take[i]]
+    return band.reshape(n, width)
+
+
+@njit(**_JIT)
 def band_solve(band, kl, pivots, lower, extent, rhs):
     """Solve with the factors of :func:`band_lu`, in place on ``rhs`` (n,)."""
     n = band.shape[0]
@@ -165,3 +175,37 @@ def band_solve(band, kl, pivots, lower, extent, rhs):
         for j in range(k + 1, extent[k] + 1):
             acc -= row[j - k + kl] * rhs[j]
         rhs[k] = acc / row[kl]
+
+
+# ---------------------------------------------------------------------------
+# Scatter of element blocks into assembled storage (slot maps precomputed by the caller)
+
+
+@njit(**_JIT)
+def scatter_vector(out, dofs, blocks):
+    """In place: out[dofs[e, i]] += blocks[e, i] for blocks (ne, nd), dofs (ne, nd)."""
+    for e in range(blocks.shape[0]):
+        for i in range(blocks.shape[1]):
+            out[dofs[e, i]] += blocks[e, i]
+
+
+@njit(**_JIT)
+def scatter_matrix(data, slots, blocks):
+    """In place: data[slots[e, i, j]] += blocks[e, i, j] for blocks and slots (ne, nd, nd)."""
+    for e in range(blocks.shape[0]):
+        for i in range(blocks.shape[1]):
+            for j in range(blocks.shape[2]):
+                data[slots[e, i, j]] += blocks[e, i, j]
+
+
+@njit(**_JIT)
+def diagonal_magnitude(blocks):
+    """(sum, count) of the nonzero |diagonal entries| of square blocks (ne, nd, nd)."""
+    total, count = 0.0, 0
+    for e in range(blocks.shape[0]):
+        for i in range(min(blocks.shape[1], blocks.shape[2])):
+            v = abs(blocks[e, i, i])
+            if v > 0.0:
+                total += v
+                count += 1
+    return total, count

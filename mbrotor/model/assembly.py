@@ -1,11 +1,12 @@
 """Sparse assembly of element blocks into a global vector and CSR matrix, and its LU.
 
-The sparsity pattern is built once from each block family's DOF map; afterwards assembling
-is one ``np.bincount`` over the stacked block values. Matrices of that pattern are
-factorized as band matrices in a reverse Cuthill-McKee order of the unknowns (computed once
-from the pattern, the fixed DOFs' zeroed couplings left out): a rotor's blades held by a
-driven hub are chains, whose band LU costs a fraction of a general sparse LU. A pattern
-without a narrow band is factorized by SuperLU (``scipy.sparse.linalg.splu``).
+The sparsity pattern is built once from each block family's DOF map, with each family's slot
+map (where every block entry lands in the CSR data); afterwards assembling is a scatter-add
+of the block values through those maps (:func:`elements.linalg.scatter_matrix`). Matrices
+of that pattern are factorized as band matrices in a reverse Cuthill-McKee order of the
+unknowns (computed once from the pattern, the fixed DOFs' zeroed couplings left out): a
+rotor's blades held by a driven hub are chains, whose band LU costs a fraction of a general
+sparse LU. A pattern without a narrow band is factorized by SuperLU (``scipy.sparse.linalg.splu``).
 """
 
 from __future__ import annotations
@@ -15,11 +16,25 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 from scipy.sparse.csgraph import reverse_cuthill_mckee
 
-from elements.linalg import band_lu, band_solve
+from elements.linalg import (
+    band_from_entries,
+    band_lu,
+    band_solve,
+    scatter_matrix,
+    scatter_vector,
+)
 
 # band LU when its storage, n (2 kl + ku + 1), is at most this many times the matrix's
 # entries (beyond that the band holds mostly zeros and SuperLU wins)
 BAND_STORAGE_RATIO = 8.0
+
+
+def _same_memory(a: np.ndarray, b: np.ndarray) -> bool:
+    """Whether a is b or a view of all of b's memory in b's layout (so equal to b)."""
+    if a is b:
+        return True
+    same_layout = a.shape == b.shape and a.strides == b.strides and a.dtype == b.dtype
+    return same_layout and a.__array_interface__["data"][0] == b.__array_interface__["data"][0]
 
 
 class BandLU:
@@ -62,19 +77,25 @@ class BlockAssembler:
         rows = np.concatenate([*rows, diag])
         cols = np.concatenate([*cols, diag])
         key = rows * n_dof + cols
-        unique, self._slot = np.unique(key, return_inverse=True)
+        unique, slot = np.unique(key, return_inverse=True)
+        ends = np.cumsum([0] + [m.size * m.shape[1] for m in self.dof_maps])
+        self._slots = [
+            slot[lo:hi].reshape(m.shape[0], m.shape[1], m.shape[1])
+            for m, lo, hi in zip(self.dof_maps, ends[:-1], ends[1:], strict=True)
+        ]
         self._rows = unique // n_dof
         self._cols = unique % n_dof
-        self._n_diag = n_dof
         mask = np.zeros(n_dof, bool)
         mask[fixed] = True
         self.fixed = fixed
         self.free = np.flatnonzero(~mask)
         self._fixed_entries = mask[self._rows] | mask[self._cols]
         self._fixed_diag = self._fixed_entries & (self._rows == self._cols)
-        indptr = np.searchsorted(self._rows, np.arange(n_dof + 1))
-        self._indptr = indptr
-        self._indices = self._cols.astype(np.int32)
+        self._zeroed = np.flatnonzero(self._fixed_entries & ~self._fixed_diag)
+        self._ones = np.flatnonzero(self._fixed_diag)
+        index = np.int32 if unique.size < np.iinfo(np.int32).max else np.int64
+        self._indptr = np.searchsorted(self._rows, np.arange(n_dof + 1)).astype(index)
+        self._indices = self._cols.astype(index)
         self._band = None  # band layout, built at the first factorization
 
     def _band_layout(self):
@@ -92,7 +113,8 @@ class BlockAssembler:
         width = 2 * kl + ku + 1
         if n * width > BAND_STORAGE_RATIO * self._rows.size:
             return None
-        return order, kl, ku, r * width + (c - r + kl), np.flatnonzero(keep), np.flatnonzero(~keep)
+        positions = (r * width + (c - r + kl)).astype(np.int64)
+        return order, kl, ku, positions, np.flatnonzero(keep), np.flatnonzero(~keep)
 
     def factorize(self, matrix: sp.spmatrix):
         """LU factors of ``matrix`` with a ``solve(b)`` method; RuntimeError if singular.
@@ -106,10 +128,7 @@ class BlockAssembler:
         if not self._band or data is None:
             return spla.splu(sp.csc_matrix(matrix))
         order, kl, ku, positions, keep, _ = self._band
-        n = self.n_dof
-        band = np.zeros(n * (2 * kl + ku + 1))
-        band[positions] = data[keep]
-        band = band.reshape(n, -1)
+        band = band_from_entries(data, keep, positions, self.n_dof, 2 * kl + ku + 1)
         factors = BandLU(band, kl, order)
         if not factors.factorize(ku):
             raise RuntimeError("Factor is exactly singular")
@@ -119,7 +138,10 @@ class BlockAssembler:
         """The values of a CSR matrix of this pattern (zero where the band drops), or None."""
         if not sp.issparse(matrix) or matrix.format != "csr" or matrix.nnz != self._rows.size:
             return None
-        same = matrix.indices is self._indices or (
+        same = (
+            _same_memory(matrix.indices, self._indices)
+            and _same_memory(matrix.indptr, self._indptr)
+        ) or (
             np.array_equal(matrix.indptr, self._indptr)
             and np.array_equal(matrix.indices, self._indices)
         )
@@ -130,18 +152,36 @@ class BlockAssembler:
             return None
         return data
 
+    @property
+    def n_entries(self) -> int:
+        """Stored entries of the pattern (the length of :meth:`csr`'s data)."""
+        return self._rows.size
+
+    def slots(self, family: int) -> np.ndarray:
+        """Slot map (n_blocks, n_block_dof, n_block_dof) of a family's blocks into the data of
+        :meth:`csr` (where :meth:`matrix` adds each block entry)."""
+        return self._slots[family]
+
     def vector(self, blocks: list[np.ndarray]) -> np.ndarray:
         """Global vector from residual blocks (n_blocks, n_block_dof) of each family."""
         out = np.zeros(self.n_dof)
         for m, b in zip(self.dof_maps, blocks, strict=True):
-            out += np.bincount(m.ravel(), weights=b.ravel(), minlength=self.n_dof)
+            scatter_vector(out, m, np.ascontiguousarray(b, dtype=float))
         out[self.fixed] = 0.0
         return out
 
     def matrix(self, blocks: list[np.ndarray]) -> sp.csr_matrix:
         """Global CSR matrix from square blocks of each family (fixed DOFs made identity)."""
-        values = [b.ravel() for b in blocks] + [np.zeros(self._n_diag)]
-        data = np.bincount(self._slot, weights=np.concatenate(values), minlength=self._rows.size)
-        data[self._fixed_entries] = 0.0
-        data[self._fixed_diag] = 1.0
+        if len(blocks) != len(self._slots):
+            raise ValueError(f"expected {len(self._slots)} block families, got {len(blocks)}")
+        data = np.zeros(self._rows.size)
+        for slots, b in zip(self._slots, blocks, strict=True):
+            scatter_matrix(data, slots, np.ascontiguousarray(b, dtype=float))
+        return self.csr(data)
+
+    def csr(self, data: np.ndarray) -> sp.csr_matrix:
+        """The CSR matrix of this pattern with values ``data`` (summed blocks, e.g. through
+        :meth:`slots`); in place, the fixed DOFs' rows and columns are made identity."""
+        data[self._zeroed] = 0.0
+        data[self._ones] = 1.0
         return sp.csr_matrix((data, self._indices, self._indptr), shape=(self.n_dof, self.n_dof))

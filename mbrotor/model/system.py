@@ -30,7 +30,12 @@ from elements.joints import (
     revolute_blocks,
     rigid_connection_blocks,
 )
-from elements.linalg import transform_rotation_columns
+from elements.linalg import (
+    diagonal_magnitude,
+    scatter_matrix,
+    scatter_vector,
+    transform_rotation_columns,
+)
 from elements.rotation import vectorized, wm_from_rotation_vector
 from mbrotor.model.assembly import BlockAssembler
 
@@ -38,6 +43,8 @@ DOF_NAMES = ("u1", "u2", "u3", "psi1", "psi2", "psi3")
 
 
 _EMPTY = np.zeros(0)
+_IDENTITY = np.zeros((0, 3, 3))  # an empty column transform: the identity (beam_dynamic)
+_IDENTITY.setflags(write=False)
 _NO_FACTORS = (0.0, 0.0, 1.0, None)
 
 
@@ -166,6 +173,8 @@ class Model:
         self._batches: list[BeamBatch] = []  # beams evaluated together, rebuilt likewise
         self.beam_loads: list[tuple[int, BeamLoad]] = []  # state- and motion-dependent loads
         self.load_groups: list = []  # loads evaluated for several beams at once
+        self._batch_maps: list = []  # per beam batch: its DOF and slot maps, with the assembler
+        self.reference_assembly = False  # True: the element-block path (for comparison)
 
     @property
     def n_nodes(self) -> int:
@@ -276,6 +285,9 @@ class Model:
                     np.array([j.parameters() for j in joints]) if revolute else None,
                     np.array([angle_index[id(j)] for j in joints]) if revolute else None,
                     revolute and any(j.damper is not None for j in joints),
+                    self.positions[a],
+                    self.positions[b],
+                    np.tile(np.eye(3), (a.size, 1, 1)),
                 )
             )
         return groups
@@ -295,15 +307,15 @@ class Model:
         Constraint rows (after the first 12) are returned unscaled; ``tangent=False``
         leaves the matrix blocks empty ((nj, 0, 0)).
         """
-        x0, u, c = self.positions, state.u, state.c
+        u, c = state.u, state.c
         angles = self.joint_angles(state) if self.revolute_joints else _EMPTY
         res_blocks, mat_blocks = [], []
         for g in self.joint_groups():
             a, b = g.node_a, g.node_b
-            args = (x0[a], x0[b], u[a], u[b], c[a], c[b], state.multipliers[g.multipliers])
+            args = (g.x0_a, g.x0_b, u[a], u[b], c[a], c[b], state.multipliers[g.multipliers])
             if g.revolute:
                 if transform is None:
-                    t_a = t_b = np.tile(np.eye(3), (a.size, 1, 1))
+                    t_a = t_b = g.identity
                 else:
                     t_a, t_b = transform[a], transform[b]
                 laws = np.array([(*j.time_laws(time), 0.0) for j in g.joints])
@@ -453,7 +465,15 @@ class Model:
             self._groups = self._build_joint_groups()
             self._batches = beam_batches(self.beams)
             maps += [g.dofs for g in self._groups]
-            self._assembler = BlockAssembler(self.n_dof, maps, fixed)
+            asm = BlockAssembler(self.n_dof, maps, fixed)
+            self._batch_maps = [
+                (
+                    np.concatenate([maps[b] for b in batch.beams]),
+                    np.concatenate([asm.slots(b) for b in batch.beams]),
+                )
+                for batch in self._batches
+            ]
+            self._assembler = asm
         return self._assembler
 
     def external_force(self, state: State, load_factor: float = 1.0) -> np.ndarray:
@@ -570,7 +590,154 @@ class Model:
 
     def _dynamic(self, state, motion, time, factors, constraint_scale) -> DynamicTerms:
         """:meth:`dynamic_terms` (``factors`` = (d, m, s, T)) or, with factors None, its
-        residual alone, the constraint rows scaled by ``constraint_scale``."""
+        residual alone, the constraint rows scaled by ``constraint_scale``.
+
+        One fused kernel call per beam batch (:func:`elements.beam.beam_dynamic`) gives the
+        combined element blocks, scattered straight into the residual and the CSR data
+        through the slot maps built with the assembler; ``reference_assembly`` selects the
+        element-block path it replaced (:meth:`_dynamic_reference`), kept to compare them.
+        """
+        if self.reference_assembly:
+            return self._dynamic_reference(state, motion, time, factors, constraint_scale)
+        tangent = factors is not None
+        damping_factor, mass_factor, stiffness_factor, column_transform = factors or _NO_FACTORS
+        asm = self.assembler
+        u, c = np.ascontiguousarray(state.u, float), np.ascontiguousarray(state.c, float)
+        velocity = np.ascontiguousarray(motion.velocity, float)
+        acceleration = np.ascontiguousarray(motion.acceleration, float)
+        transform = _IDENTITY if column_transform is None else column_transform
+        transform = np.ascontiguousarray(transform, float)
+        kernel_factors = (float(stiffness_factor), float(damping_factor), float(mass_factor))
+        extras = self._beam_extras(state, motion, time, tangent)
+        residual = np.zeros(self.n_dof)
+        data = np.zeros(asm.n_entries) if tangent else None
+        scale, diagonal = 0.0, np.zeros(2)
+        for batch, (dofs, slots) in zip(self._beam_batches(), self._batch_maps, strict=True):
+            r, k, peak_elastic, peak_inertial = batch.dynamic_forces(
+                u, c, velocity, acceleration, kernel_factors, transform, tangent
+            )
+            scale = max(scale, peak_elastic, peak_inertial)
+            if any(extras[b] or self.beams[b].damping or self.beams[b].loaded for b in batch.beams):
+                extra = self._beam_extra_terms(batch, extras, state, motion, r, k, factors)
+                scale = max(scale, extra)
+            scatter_vector(residual, dofs, r)
+            if tangent:
+                scatter_matrix(data, slots, k)
+                diagonal += diagonal_magnitude(k)
+        n6 = 6 * self.n_nodes
+        nodal, node_res, node_mat, peak = self._node_terms(state, motion, factors)
+        scale = max(scale, peak)
+        if node_res is not None:
+            residual[:n6] += node_res.ravel()
+        else:
+            residual[:n6] -= nodal.ravel()
+        if tangent and node_mat is not None:
+            scatter_matrix(data, asm.slots(len(self.beams)), node_mat)
+            diagonal += diagonal_magnitude(node_mat)
+        if self.joints and tangent:
+            constraint_scale = diagonal[0] / diagonal[1] if diagonal[1] else 1.0
+        res_j, mat_j, constraint_scale = self._joint_blocks(
+            state,
+            np.ascontiguousarray(velocity[:, 3:]),
+            time,
+            damping_factor,
+            column_transform,
+            None,
+            stiffness_factor,
+            constraint_scale,
+            tangent,
+        )
+        first = len(self.beams) + 1
+        for family, (res, mat) in enumerate(zip(res_j, mat_j, strict=True), start=first):
+            scatter_vector(residual, asm.dof_maps[family], res)
+            if tangent:
+                scatter_matrix(data, asm.slots(family), mat)
+        scale = max(scale, float(np.max(np.abs(nodal), initial=0.0)))
+        residual[asm.fixed] = 0.0
+        matrix = asm.csr(data) if tangent else None
+        return DynamicTerms(residual, matrix, scale, constraint_scale)
+
+    def _beam_extras(self, state, motion, time, tangent):
+        """Per beam, the (f, df/dq, df/dv) of its beam loads and load groups."""
+        extras = {b: [] for b in range(len(self.beams))}
+        for b, extra in self.beam_loads:
+            extras[b].append(extra.element_terms(self, state, motion, time, tangent))
+        for group in self.load_groups:
+            terms = group.beam_terms(self, state, motion, time, tangent)
+            for b, blocks in zip(group.beams, terms, strict=True):
+                extras[b].append(blocks)
+        return extras
+
+    def _beam_extra_terms(self, batch, extras, state, motion, r, k, factors) -> float:
+        """In place on a batch's blocks r, k: structural damping, distributed loads and beam
+        loads (residual -f, matrix -(s df/dq + d df/dv T)); returns the largest |f|."""
+        tangent = factors is not None
+        damping_factor, _, stiffness_factor, column_transform = factors or _NO_FACTORS
+        dq = np.zeros_like(k) if tangent else None
+        dv = np.zeros_like(k) if tangent else None
+        omega = np.ascontiguousarray(motion.velocity[:, 3:])
+        scale = 0.0
+        for index, part in zip(batch.beams, batch.parts, strict=True):
+            beam = self.beams[index]
+            if beam.damping:  # structural damping: a velocity-dependent internal force
+                rd, dd = beam.damping_forces(state.u, state.c, motion.velocity[:, :3], omega)
+                r[part] += rd
+                if tangent:
+                    dv[part] += dd
+            if beam.loaded:
+                load, dload = beam.distributed_forces(state.c)
+                r[part] -= load
+                if tangent:
+                    dq[part] -= dload
+            for f, df_dq, df_dv in extras[index]:
+                scale = max(scale, float(np.max(np.abs(f), initial=0.0)))
+                r[part] -= f
+                if tangent:
+                    dq[part] -= df_dq
+                    dv[part] -= df_dv
+        if tangent:
+            dv *= damping_factor
+            if column_transform is not None:
+                transform = np.ascontiguousarray(column_transform[batch.connectivity])
+                transform_rotation_columns(dv, transform)
+            dq *= stiffness_factor
+            k += dq
+            k += dv
+        return scale
+
+    def _node_terms(self, state, motion, factors):
+        """Nodal loads (n, 6); where follower loads or rigid bodies make them more than minus
+        the dead loads, the node family's residual and matrix blocks (else None, None); the
+        largest |entry| of the bodies' inertial forces."""
+        tangent = factors is not None
+        damping_factor, mass_factor, stiffness_factor, column_transform = factors or _NO_FACTORS
+        if not (self.bodies or self.follower_nodal.any()):
+            return self.dead_nodal, None, None, 0.0
+        nodal, dnodal = self._nodal_loads(state)
+        node_res = -nodal
+        node_mat = -stiffness_factor * dnodal
+        peak = 0.0
+        if self.bodies:
+            omega = np.ascontiguousarray(motion.velocity[:, 3:])
+            acc = np.ascontiguousarray(motion.acceleration[:, :3])
+            alpha = np.ascontiguousarray(motion.acceleration[:, 3:])
+            nodes = np.array([n for n, _ in self.bodies])
+            m0 = np.stack([b.mass_matrix for _, b in self.bodies])
+            rb, mb, gb, kb = body_inertial(
+                np.ascontiguousarray(state.c[nodes]), omega[nodes], acc[nodes], alpha[nodes], m0
+            )
+            peak = float(np.max(np.abs(rb)))
+            np.add.at(node_res, nodes, rb)
+            if tangent:
+                dyn = damping_factor * gb + mass_factor * mb
+                if column_transform is not None:
+                    transform_rotation_columns(dyn, column_transform[nodes][:, None].copy())
+                np.add.at(node_mat, nodes, stiffness_factor * kb + dyn)
+        return nodal, node_res, node_mat, peak
+
+    def _dynamic_reference(self, state, motion, time, factors, constraint_scale) -> DynamicTerms:
+        """:meth:`_dynamic` assembled from the separate element blocks (the path the fused
+        kernel replaced; issue 19), for comparison."""
         tangent = factors is not None
         damping_factor, mass_factor, stiffness_factor, column_transform = factors or _NO_FACTORS
         omega = np.ascontiguousarray(motion.velocity[:, 3:])
@@ -705,3 +872,6 @@ class JointGroup:
     parameters: np.ndarray | None  # (nj, 11) RevoluteJoint.parameters()
     angles: np.ndarray | None  # (nj,) indices into Model.joint_angles
     has_dampers: bool = False  # a revolute joint of the group has a nonlinear damper
+    x0_a: np.ndarray | None = None  # (nj, 3) reference positions of the nodes A
+    x0_b: np.ndarray | None = None  # (nj, 3) and B
+    identity: np.ndarray | None = None  # (nj, 3, 3) identity column transforms
