@@ -124,41 +124,20 @@ class C81Table:
         a table is an ``aero.airfoil.Airfoil``. Bilinear, clamped in Mach, periodic in
         alpha (see the module docstring); NaN or infinite alpha, or NaN Mach, gives NaN.
         """
-        a, m, shape = _flat_pair(alpha, mach)
-        out = []
-        for k, name in enumerate(_COEFFICIENTS):
-            res = np.empty(a.size)
-            _bilinear(
-                self._alpha_rad[k], getattr(self, f"mach_{name}"), getattr(self, name), a, m, res
-            )
-            out.append(_shaped(res, shape))
-        return tuple(out)
+        return self._lookup(alpha, mach, False)[0]
 
     def coefficients_and_slopes(self, alpha, mach):
-        """((cl, cd, cm), their d/d alpha [1/rad], their d/d Mach) at ``alpha`` [rad] and
-        ``mach``: the values of :meth:`coefficients` (the same operations) and the exact
-        derivatives of the bilinear interpolant on the cell that evaluates the point, i.e.
-        the right-hand derivative on a grid line (what a forward difference sees); the Mach
-        slope is zero where Mach is clamped (below the first or at or beyond the last Mach
-        of the grid). Shapes as :meth:`coefficients`; docs/theory/section_jacobian.md (SJ-7)."""
+        """((cl, cd, cm), d/d alpha [1/rad], d/d Mach): the exact slopes of the interpolant on
+        the cell the lookup picks, 0 in Mach where clamped (docs/theory/section_jacobian.md)."""
+        return self._lookup(alpha, mach, True)
+
+    def _lookup(self, alpha, mach, slopes: bool):
         a, m, shape = _flat_pair(alpha, mach)
-        values, d_alpha, d_mach = [], [], []
+        v = np.empty((3, 3 if slopes else 1, a.size))  # [coefficient, value/slopes, point]
         for k, name in enumerate(_COEFFICIENTS):
-            res, da, dm = np.empty(a.size), np.empty(a.size), np.empty(a.size)
-            _bilinear_slopes(
-                self._alpha_rad[k],
-                getattr(self, f"mach_{name}"),
-                getattr(self, name),
-                a,
-                m,
-                res,
-                da,
-                dm,
-            )
-            values.append(_shaped(res, shape))
-            d_alpha.append(_shaped(da, shape))
-            d_mach.append(_shaped(dm, shape))
-        return tuple(values), tuple(d_alpha), tuple(d_mach)
+            grid = self._alpha_rad[k], getattr(self, f"mach_{name}"), getattr(self, name)
+            _bilinear(*grid, a, m, v[k])
+        return tuple(tuple(_shaped(v[k, r], shape) for k in range(3)) for r in range(v.shape[1]))
 
     def alpha_from_cl(self, cl, mach):
         """Angle of attack [rad] on the attached branch with lift coefficient ``cl``.
@@ -258,48 +237,28 @@ def _alpha_segment(grid, a):
     return i, i + 1, (a - grid[i]) / (grid[i + 1] - grid[i])
 
 
-@njit(types.void(_IN1, _IN1, _IN2, _IN1, _IN1, _OUT), cache=True)
+@njit(types.void(_IN1, _IN1, _IN2, _IN1, _IN1, types.float64[:, ::1]), cache=True)
 def _bilinear(alpha_grid, mach_grid, values, alpha, mach, out):
-    """out[p] = bilinear table value at (alpha[p] rad, mach[p])."""
+    """out[0, p] = bilinear table value at (alpha[p] rad, mach[p]); with 3 rows of ``out``
+    also its d/d alpha and d/d Mach on the evaluated cell (SJ-7; the alpha cell across the
+    gap from the last angle to the first is 2 pi - span wide), 0 where Mach is clamped."""
     k = mach_grid.size
     for p in range(alpha.size):
         a, m = alpha[p], mach[p]
         if not math.isfinite(a) or m != m:
-            out[p] = math.nan
-            continue
-        i0, i1, t = _alpha_segment(alpha_grid, a)
-        j, s = _mach_weight(mach_grid, m)
-        j1 = min(j + 1, k - 1)
-        out[p] = (1.0 - s) * ((1.0 - t) * values[i0, j] + t * values[i1, j]) + s * (
-            (1.0 - t) * values[i0, j1] + t * values[i1, j1]
-        )
-
-
-@njit(types.void(_IN1, _IN1, _IN2, _IN1, _IN1, _OUT, _OUT, _OUT), cache=True)
-def _bilinear_slopes(alpha_grid, mach_grid, values, alpha, mach, out, d_alpha, d_mach):
-    """:func:`_bilinear` into ``out`` and its exact derivatives on the evaluated cell
-    (SJ-7): d/d alpha = [(1 - s) (v10 - v00) + s (v11 - v01)] / (alpha_i1 - alpha_i0),
-    d/d Mach = [(1 - t) (v01 - v00) + t (v11 - v10)] / (M_j+1 - M_j), zero where clamped."""
-    k, n = mach_grid.size, alpha_grid.size
-    for p in range(alpha.size):
-        a, m = alpha[p], mach[p]
-        if not math.isfinite(a) or m != m:
-            out[p] = d_alpha[p] = d_mach[p] = math.nan
+            out[:, p] = math.nan
             continue
         i0, i1, t = _alpha_segment(alpha_grid, a)
         j, s = _mach_weight(mach_grid, m)
         j1 = min(j + 1, k - 1)
         v00, v10, v01, v11 = values[i0, j], values[i1, j], values[i0, j1], values[i1, j1]
-        out[p] = (1.0 - s) * ((1.0 - t) * v00 + t * v10) + s * ((1.0 - t) * v01 + t * v11)
-        if i1 == 0:  # across the gap from the last angle to the first
-            width = alpha_grid[0] + _TWO_PI - alpha_grid[n - 1]
-        else:
-            width = alpha_grid[i1] - alpha_grid[i0]
-        d_alpha[p] = ((1.0 - s) * (v10 - v00) + s * (v11 - v01)) / width if width > 0.0 else 0.0
-        if k == 1 or m < mach_grid[0] or m >= mach_grid[k - 1]:
-            d_mach[p] = 0.0
-        else:
-            d_mach[p] = ((1.0 - t) * (v01 - v00) + t * (v11 - v10)) / (mach_grid[j1] - mach_grid[j])
+        out[0, p] = (1.0 - s) * ((1.0 - t) * v00 + t * v10) + s * ((1.0 - t) * v01 + t * v11)
+        if out.shape[0] == 1:
+            continue
+        width = alpha_grid[i1] - alpha_grid[i0] if i1 else alpha_grid[0] + _TWO_PI - alpha_grid[-1]
+        out[1, p] = ((1.0 - s) * (v10 - v00) + s * (v11 - v01)) / width if width > 0.0 else 0.0
+        dm = mach_grid[j1] - mach_grid[j] if k > 1 and mach_grid[0] <= m < mach_grid[-1] else 0.0
+        out[2, p] = ((1.0 - t) * (v01 - v00) + t * (v11 - v10)) / dm if dm > 0.0 else 0.0
 
 
 @njit(types.void(_IN1, _IN1, _IN2, types.int64, _IN1, _IN1, _OUT), cache=True)

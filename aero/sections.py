@@ -153,21 +153,9 @@ def section_loads(
         False skips those checks, for callers whose arrays are correct by construction (the
         structural coupling calls this many times per time step).
     """
-    return _section_evaluation(
-        frame,
-        velocity,
-        angular_velocity,
-        air_velocity,
-        None,
-        chord,
-        offset,
-        airfoil,
-        air,
-        airfoil_index,
-        yawed_drag,
-        noncirculatory_pitch_rate,
-        validate,
-    )[0]
+    kinematics = (frame, velocity, angular_velocity, air_velocity)
+    options = (airfoil_index, yawed_drag, noncirculatory_pitch_rate, validate)
+    return _section_evaluation(*kinematics, None, chord, offset, airfoil, air, *options)[0]
 
 
 def section_loads_and_jacobian(
@@ -198,21 +186,9 @@ def section_loads_and_jacobian(
     bilinear derivative, (SJ-7)) and from central differences of ``coefficients`` otherwise.
     Where the in-plane relative flow vanishes the derivatives through alpha are taken as 0.
     """
-    return _section_evaluation(
-        frame,
-        velocity,
-        angular_velocity,
-        air_velocity,
-        air_velocity_gradient,
-        chord,
-        offset,
-        airfoil,
-        air,
-        airfoil_index,
-        yawed_drag,
-        noncirculatory_pitch_rate,
-        validate,
-    )
+    kinematics = (frame, velocity, angular_velocity, air_velocity, air_velocity_gradient)
+    options = (airfoil_index, yawed_drag, noncirculatory_pitch_rate, validate)
+    return _section_evaluation(*kinematics, chord, offset, airfoil, air, *options)
 
 
 def _section_evaluation(
