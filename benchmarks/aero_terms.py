@@ -12,10 +12,12 @@ converged steps are kept; at each of them the strip aerodynamics of all blades
 
 with ``jacobian="analytic"`` (the exact chain rule, docs/theory/section_jacobian.md) and
 ``jacobian="forward"`` (12 perturbed copies of every station, the old path) alternated
-``--repeats`` times (the machine is noisy). It prints the median wall per call, the
-analytic/forward ratios, the cost of one step's aerodynamics (1 tangent + 3 residual +
-1 airloads calls), where the analytic path's time goes (station kinematics, air velocity,
-section loads and Jacobian, assembly), and how far the two Jacobians' matrices differ. With
+``--repeats`` times (the machine is noisy). It prints the median wall and CPU time per call
+(CPU time is the steadier figure on a loaded machine), the analytic/forward ratios, the cost
+of one step's aerodynamics (1 tangent + 3 residual + 1 airloads calls, the BL step before
+the predictor of D12a; with it about 1 + 1 + 1), where the analytic path's CPU time goes
+(station kinematics, air velocity, section loads and Jacobian, assembly), and how far the
+two Jacobians' matrices differ. With
 ``--revolutions N`` it also marches N revolutions with each Jacobian, alternating.
 
 Run on an older tree (no ``jacobian`` switch) it times the one path it has, so that
@@ -75,12 +77,13 @@ def set_jacobian(group, kind: str | None) -> None:
             blade.jacobian = kind
 
 
-def timed(call, snapshots) -> float:
-    """Mean wall seconds of ``call(state, motion, time)`` over the snapshots."""
-    start = time.perf_counter()
+def timed(call, snapshots) -> tuple[float, float]:
+    """Mean (wall, CPU) seconds of ``call(state, motion, time)`` over the snapshots."""
+    start, cpu = time.perf_counter(), time.process_time()
     for state, motion, t in snapshots:
         call(state, motion, t)
-    return (time.perf_counter() - start) / len(snapshots)
+    count = len(snapshots)
+    return (time.perf_counter() - start) / count, (time.process_time() - cpu) / count
 
 
 def matrix_difference(group, model, snapshots) -> tuple[float, float]:
@@ -100,31 +103,35 @@ def matrix_difference(group, model, snapshots) -> tuple[float, float]:
 
 
 def analytic_split(group, model, snapshots, repeats: int) -> dict[str, float]:
-    """Mean wall seconds per tangent call of the analytic path's pieces."""
+    """Mean CPU seconds per tangent call of the analytic path's pieces, as
+    StripAeroGroup.beam_terms and strip_loads_and_jacobian chain them."""
+    from aero.sections import section_loads_and_jacobian
     from mbrotor.aeroelastic.stations import element_loads, stacked_kinematics
-    from mbrotor.aeroelastic.strip import strip_loads_and_jacobian
 
-    blade = group.blades[0]
+    blade, g = group.blades[0], group.geometry
     stations = [b.stations for b in group.blades]
     n_elements = [model.beams[b].n_elements for b in group.beams]
-    parts = {"kinematics": 0.0, "air velocity": 0.0, "loads and Jacobian": 0.0, "assembly": 0.0}
-    air = blade.air_velocity
+    parts = dict.fromkeys(("kinematics", "air velocity", "loads and Jacobian", "assembly"), 0.0)
     for _ in range(repeats):
         for state, motion, t in snapshots:
-            t0 = time.perf_counter()
+            t0 = time.process_time()
             kin = stacked_kinematics(model, stations, state, motion)
-            t1 = time.perf_counter()
-            air(np.concatenate([kin.position] * 4), t)
-            t2 = time.perf_counter()
-            sl, jac = strip_loads_and_jacobian(blade, group.geometry, kin, t)
-            t3 = time.perf_counter()
+            t1 = time.process_time()
+            n, h = len(kin.position), 1e-6 * max(float(np.abs(kin.position).max()), 1.0)
+            shifted = [kin.position] + [kin.position + h * axis for axis in np.eye(3)]
+            air = blade.air_velocity(np.concatenate(shifted), t)
+            gradient = np.transpose((air[n:].reshape(3, n, 3) - air[:n]) / h, (1, 2, 0))
+            t2 = time.process_time()
+            sl, jac = section_loads_and_jacobian(
+                kin.frame, kin.velocity, kin.angular_velocity, air[:n], gradient, g.chord,
+                g.offset, g.airfoils[0], blade.air, validate=False, **blade.options,
+            )  # fmt: skip
+            t3 = time.process_time()
             per_span = np.concatenate([sl.force, sl.moment_vector], axis=1)
             element_loads(stations, n_elements, per_span, jac)
-            t4 = time.perf_counter()
-            parts["kinematics"] += t1 - t0
-            parts["air velocity"] += t2 - t1
-            parts["loads and Jacobian"] += t3 - t2 - (t2 - t1)  # the air velocity is inside
-            parts["assembly"] += t4 - t3
+            t4 = time.process_time()
+            for key, dt in zip(parts, (t1 - t0, t2 - t1, t3 - t2, t4 - t3), strict=True):
+                parts[key] += dt
     count = repeats * len(snapshots)
     return {k: v / count for k, v in parts.items()}
 
@@ -145,6 +152,7 @@ def main():
         "airloads": lambda s, m, t: group.airloads(model, s, m, t),
     }
     walls = {(k, c): [] for k in kinds for c in calls}
+    cpus = {(k, c): [] for k in kinds for c in calls}
     for kind in kinds:  # warm both paths (compiles)
         set_jacobian(group, kind)
         for call in calls.values():
@@ -153,30 +161,33 @@ def main():
         for kind in kinds:
             set_jacobian(group, kind)
             for name, call in calls.items():
-                walls[kind, name].append(timed(call, snapshots))
-    median = {key: statistics.median(v) for key, v in walls.items()}
+                wall, cpu = timed(call, snapshots)
+                walls[kind, name].append(wall)
+                cpus[kind, name].append(cpu)
     n = sum(len(b.stations) for b in group.blades)
     print(f"HART II BL, Peters-He, 2 deg steps: {len(group.blades)} blades, {n} stations")
     print(f"load average {os.getloadavg()[0]:.2f}, {args.repeats} alternating repeats")
-    print("median wall per call (ms):")
-    for kind in kinds:
-        label = kind or "this tree (one path)"
-        row = ", ".join(f"{c} {1e3 * median[kind, c]:.3f}" for c in calls)
-        step = median[kind, "tangent"] + 3 * median[kind, "residual"] + median[kind, "airloads"]
-        print(f"  {label}: {row}; per step (1 + 3 + 1) {1e3 * step:.3f}")
-    if switch:
-        ratios = ", ".join(
-            f"{c} {median['forward', c] / median['analytic', c]:.2f}x" for c in calls
-        )
-        step = {
+    for label, times in (("wall", walls), ("CPU", cpus)):
+        median = {key: statistics.median(v) for key, v in times.items()}
+        step = {  # one step of the BL march: 1 matrix, 3 residuals, 1 airloads
             k: median[k, "tangent"] + 3 * median[k, "residual"] + median[k, "airloads"]
             for k in kinds
         }
-        print(f"forward / analytic: {ratios}; per step {step['forward'] / step['analytic']:.2f}x")
+        print(f"median {label} per call (ms):")
+        for kind in kinds:
+            row = ", ".join(f"{c} {1e3 * median[kind, c]:.3f}" for c in calls)
+            print(f"  {kind or 'this tree (one path)'}: {row}; per step {1e3 * step[kind]:.3f}")
+        if switch:
+            ratios = ", ".join(
+                f"{c} {median['forward', c] / median['analytic', c]:.2f}x" for c in calls
+            )
+            ratio = step["forward"] / step["analytic"]
+            print(f"  forward / analytic: {ratios}; per step {ratio:.2f}x")
+    if switch:
         split = analytic_split(group, model, snapshots, max(args.repeats // 3, 1))
         total = sum(split.values())
         print(
-            "analytic tangent call split: "
+            "analytic tangent call, CPU split: "
             + ", ".join(f"{k} {1e3 * v:.3f} ms ({100 * v / total:.0f} %)" for k, v in split.items())
         )
         dq, dv = matrix_difference(group, model, snapshots)
@@ -184,12 +195,28 @@ def main():
             f"analytic vs forward matrices, max difference / max entry: df/dq {dq:.1e}, "
             f"df/dv {dv:.1e}"
         )
+    counts = {True: 0, False: 0}
+    beam_terms = group.beam_terms
+
+    def counted(model, state, motion, t, tangent):
+        counts[bool(tangent)] += 1
+        return beam_terms(model, state, motion, t, tangent)
+
+    group.beam_terms = counted
     for _ in range(args.revolutions):
         for kind in kinds:
             set_jacobian(group, kind)
-            start = time.perf_counter()
+            counts[True] = counts[False] = 0
+            start, cpu = time.perf_counter(), time.process_time()
             plant.revolution()
-            print(f"revolution, {kind or 'this tree'}: {time.perf_counter() - start:.2f} s")
+            wall, cpu = time.perf_counter() - start, time.process_time() - cpu
+            steps = len(plant.last.time)
+            print(
+                f"revolution, {kind or 'this tree'}: {wall:.2f} s wall, {cpu:.2f} s CPU; per "
+                f"step {counts[True] / steps:.2f} tangent and {counts[False] / steps:.2f} "
+                "residual calls"
+            )
+    group.beam_terms = beam_terms
 
 
 if __name__ == "__main__":

@@ -129,8 +129,9 @@ def _mode_matrix(
     cos_n), then phi_n^m(r_bar) sin(m psi) for the sine states: the terms of (I14) and
     (I20). The shapes by the recurrence of :func:`radial_shapes` (I16)-(I17), the same
     operations in the same order, one point at a time, its coefficients ``seed``, ``a``,
-    ``b`` made once (:func:`_recurrence_coefficients`) and cos(m psi), sin(m psi) once per
-    harmonic; ``n_max[m]`` the highest n of harmonic m (-1: none)."""
+    ``b`` made once (:func:`_recurrence_coefficients`); cos(m psi), sin(m psi) and r^m by
+    the angle-addition and power recurrences (to round-off the same values, without a
+    trigonometric call per harmonic); ``n_max[m]`` the highest n of harmonic m (-1: none)."""
     top = 0
     for m in range(n_max.size):
         top = max(top, n_max[m])
@@ -144,12 +145,16 @@ def _mode_matrix(
     for i in range(r_bar.size):
         r = r_bar[i]
         nu2 = max(1.0 - r * r, 0.0)
+        c1, s1 = math.cos(psi[i]), math.sin(psi[i])
+        cosine[0], sine[0], power = 1.0, 0.0, 1.0
         for m in range(n_max.size):
-            cosine[m] = math.cos(m * psi[i])
-            sine[m] = math.sin(m * psi[i])
+            if m > 0:  # cos(m psi) + i sin(m psi) = (cos((m-1) psi) + i sin((m-1) psi)) e^(i psi)
+                cosine[m] = cosine[m - 1] * c1 - sine[m - 1] * s1
+                sine[m] = sine[m - 1] * c1 + cosine[m - 1] * s1
+                power *= r
             if n_max[m] < 0:
                 continue
-            even[m] = seed[m] * r**m
+            even[m] = seed[m] * power
             odd[m + 1] = math.sqrt(2 * m + 3) * even[m]
             for n in range(m + 2, n_max[m] + 1):
                 if (n - m) % 2 == 0:
