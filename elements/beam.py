@@ -230,6 +230,51 @@ def rotate_6x6(q, m, out, work):
 
 
 @njit(**_JIT)
+def rotated_product(q, m, x, out, work):
+    """out = diag(Q, Q) m diag(Q, Q)^T x (6,) for a rotation q (3, 3), a 6x6 m and x (6,),
+    through the section frame (Q^T x, then m, then Q): a quarter of :func:`rotate_6x6`'s
+    work. work (6, 6) is scratch. No allocation."""
+    local, product = work[0], work[1]
+    for b in range(0, 6, 3):
+        for i in range(3):
+            local[b + i] = 0.0 + q[0, i] * x[b] + q[1, i] * x[b + 1] + q[2, i] * x[b + 2]
+    for i in range(6):
+        acc = 0.0
+        for j in range(6):
+            acc += m[i, j] * local[j]
+        product[i] = acc
+    for b in range(0, 6, 3):
+        for i in range(3):
+            out[b + i] = (
+                0.0 + q[i, 0] * product[b] + q[i, 1] * product[b + 1] + q[i, 2] * product[b + 2]
+            )
+
+
+@njit(**_JIT)
+def _rotate_mass_rows(q, mstar, out, work):
+    """The entries of diag(Q, Q) M* diag(Q, Q)^T that :func:`_inertial_load` reads: out[0, 0]
+    and rows 3..5 (the rest of out is left as it was). work (6, 6) is scratch."""
+    for i in range(3):  # work rows 3..5 = Q M*[3:6, :]
+        for col in range(6):
+            work[3 + i, col] = (
+                q[i, 0] * mstar[3, col] + q[i, 1] * mstar[4, col] + q[i, 2] * mstar[5, col]
+            )
+    for i in range(3):
+        for bj in range(0, 6, 3):
+            for j in range(3):
+                out[3 + i, bj + j] = (
+                    work[3 + i, bj] * q[j, 0]
+                    + work[3 + i, bj + 1] * q[j, 1]
+                    + work[3 + i, bj + 2] * q[j, 2]
+                )
+    acc = 0.0
+    for i in range(3):
+        for j in range(3):
+            acc += q[0, i] * mstar[i, j] * q[0, j]
+    out[0, 0] = acc
+
+
+@njit(**_JIT)
 def _elastic_force_variation(cs, force, xp, k, dg, dphi, dk, geo, dforce):
     """d[N; M]/d[du_b, dpsi_b] (6, 6nn) at a point (FMD 16.36 varied; (B10), (B11)).
 
@@ -351,8 +396,11 @@ def _elastic_element(
         for i in range(3):
             strain[i] = xp[i] - rt0[i]
             strain[3 + i] = k[i]
-        rotate_6x6(q, cstar[g], cs, work6)
-        matvec_into(cs, strain, force)
+        if tangent:
+            rotate_6x6(q, cstar[g], cs, work6)
+            matvec_into(cs, strain, force)
+        else:  # the resultants alone: Q C* Q^T strain without the 6x6 product
+            rotated_product(q, cstar[g], strain, force, work6)
         cross_into(force[0:3], xp, nx)
         wg = w[g]
         for a in range(nn):
@@ -480,10 +528,13 @@ def beam_damping(u, c, v, omega, h, dh, w, t0, r0, cstar, mu):
 
 
 @njit(**_JIT)
-def _inertial_load(ms, point, load):
-    """[f_I; m_I] of :func:`elements.inertia.rigid_inertial_into` (FMD eq. 16.73; (B13)), the same
-    sums written with scalars: that kernel's array views cost more than its arithmetic
-    when only the residual is wanted. ms: spatial mass (6, 6); point: omega, a, alpha (3, 3).
+def _inertial_load(ms, point, load, gyro=None, stiff=None, sk=None):
+    """[f_I; m_I] of :func:`elements.inertia.rigid_inertial_into` (FMD eq. 16.73; (B13)) into
+    load (6,), the same sums written with scalars (that kernel's array views and slices cost
+    more than its arithmetic here); given gyro (6, 6), stiff (6, 3) and sk (8, 3, 3) scratch,
+    also its gyroscopic matrix and orientation stiffness ((D3) differentiated). ms: spatial
+    mass (6, 6) with m eta~ = ms[3:6, :3] and rho = ms[3:6, 3:6]; point: omega, a, alpha
+    (3, 3).
     """
     m = ms[0, 0]
     e0, e1, e2 = ms[5, 1], ms[3, 2], ms[4, 0]  # m eta, from m eta~ = ms[3:6, 0:3]
@@ -503,6 +554,40 @@ def _inertial_load(ms, point, load):
     load[3] = ms[3, 0] * a0 + ms[3, 1] * a1 + ms[3, 2] * a2 + ra0 + w1 * rw2 - w2 * rw1
     load[4] = ms[4, 0] * a0 + ms[4, 1] * a1 + ms[4, 2] * a2 + ra1 + w2 * rw0 - w0 * rw2
     load[5] = ms[5, 0] * a0 + ms[5, 1] * a1 + ms[5, 2] * a2 + ra2 + w0 * rw1 - w1 * rw0
+    if gyro is None:
+        return
+    _skew_at(sk, 0, w0, w1, w2)
+    _skew_at(sk, 1, b0, b1, b2)
+    _skew_at(sk, 2, point[1, 0], point[1, 1], point[1, 2])
+    _skew_at(sk, 3, rw0, rw1, rw2)
+    _skew_at(sk, 4, ra0, ra1, ra2)
+    _skew_at(sk, 5, w1 * e2 - w2 * e1, w2 * e0 - w0 * e2, w0 * e1 - w1 * e0)  # (omega x m eta)~
+    for i in range(3):
+        for j in range(3):
+            w_e = w_rho = w_w = 0.0
+            for k in range(3):
+                w_e += sk[0, i, k] * ms[3 + k, j]
+                w_rho += sk[0, i, k] * ms[3 + k, 3 + j]
+                w_w += sk[0, i, k] * sk[0, k, j]
+            gyro[i, j] = gyro[3 + i, j] = 0.0
+            gyro[i, 3 + j] = -sk[5, i, j] - w_e  # -(omega~ m eta)~ - omega~ m eta~
+            gyro[3 + i, 3 + j] = w_rho - sk[3, i, j]  # omega~ rho - (rho omega)~
+            sk[6, i, j] = w_rho
+            sk[7, i, j] = sk[1, i, j] + w_w  # alpha~ + omega~ omega~
+    for i in range(3):
+        for j in range(3):
+            force = moment = 0.0
+            for k in range(3):
+                force -= sk[7, i, k] * ms[3 + k, j]
+                moment += (
+                    sk[2, i, k] * ms[3 + k, j]
+                    + ms[3 + i, 3 + k] * sk[1, k, j]
+                    + sk[6, i, k] * sk[0, k, j]
+                    - sk[0, i, k] * sk[3, k, j]
+                )
+            stiff[i, j] = force  # -(alpha~ + omega~ omega~) m eta~
+            # a~ m eta~ + rho alpha~ + omega~ rho omega~ - omega~ (rho omega)~ - (rho alpha)~
+            stiff[3 + i, j] = moment - sk[4, i, j]
 
 
 @njit(**_JIT)
@@ -584,7 +669,7 @@ def _inertial_work(nn):
     """Scratch of :func:`_inertial_point` and :func:`_inertial_element` (nn nodes)."""
     inertia_mats, inertia_vecs = inertial_work()
     return (
-        np.empty((8, 3, 3)),  # scratch of _inertial_tangent
+        np.empty((8, 3, 3)),  # scratch of _inertial_load's tangent
         np.empty((3, 3)),  # q
         np.empty((3, 6, 6)),  # spatial mass ms, scratch, d gyro + m ms
         np.empty((3, 3)),  # interpolated omega, acc, alpha
@@ -609,7 +694,10 @@ def _inertial_point(rel, t, r1, hg, r0, mstar, omega, acc, alpha, level, work, r
     q, mat6, point = work[1], work[2], work[3]
     interpolated_rotation(r1, rel, t, hg, hg, level, rot, k, dphi, dk, mats, vecs)
     matmul_into(rot, r0, q)
-    rotate_6x6(q, mstar, mat6[0], mat6[1])
+    if level:
+        rotate_6x6(q, mstar, mat6[0], mat6[1])
+    else:  # the inertial forces read m and the rows of m eta~ and rho (_inertial_load)
+        _rotate_mass_rows(q, mstar, mat6[0], mat6[1])
     for i in range(3):
         point[:, i] = 0.0
         for a in range(nn):
@@ -625,56 +713,6 @@ def _skew_at(out, n, v0, v1, v2):
     out[n, 0, 1], out[n, 0, 2] = -v2, v1
     out[n, 1, 0], out[n, 1, 2] = v2, -v0
     out[n, 2, 0], out[n, 2, 1] = -v1, v0
-
-
-@njit(**_JIT)
-def _inertial_tangent(ms, point, gyro, stiff, sk):
-    """The gyroscopic matrix (6, 6) and orientation stiffness (6, 3) of
-    :func:`elements.inertia.rigid_inertial_into` (D3 differentiated) as scalar loops (its
-    array views and slices cost more than its arithmetic here). ms: spatial mass (6, 6) with
-    m eta~ = ms[3:6, :3] and rho = ms[3:6, 3:6]; point: omega, a, alpha (3, 3); sk (8, 3, 3)
-    scratch."""
-    w0, w1, w2 = point[0, 0], point[0, 1], point[0, 2]
-    e0, e1, e2 = ms[5, 1], ms[3, 2], ms[4, 0]  # m eta
-    b0, b1, b2 = point[2, 0], point[2, 1], point[2, 2]
-    rw0 = 0.0 + ms[3, 3] * w0 + ms[3, 4] * w1 + ms[3, 5] * w2  # rho omega
-    rw1 = 0.0 + ms[4, 3] * w0 + ms[4, 4] * w1 + ms[4, 5] * w2
-    rw2 = 0.0 + ms[5, 3] * w0 + ms[5, 4] * w1 + ms[5, 5] * w2
-    ra0 = 0.0 + ms[3, 3] * b0 + ms[3, 4] * b1 + ms[3, 5] * b2  # rho alpha
-    ra1 = 0.0 + ms[4, 3] * b0 + ms[4, 4] * b1 + ms[4, 5] * b2
-    ra2 = 0.0 + ms[5, 3] * b0 + ms[5, 4] * b1 + ms[5, 5] * b2
-    _skew_at(sk, 0, w0, w1, w2)
-    _skew_at(sk, 1, b0, b1, b2)
-    _skew_at(sk, 2, point[1, 0], point[1, 1], point[1, 2])
-    _skew_at(sk, 3, rw0, rw1, rw2)
-    _skew_at(sk, 4, ra0, ra1, ra2)
-    _skew_at(sk, 5, w1 * e2 - w2 * e1, w2 * e0 - w0 * e2, w0 * e1 - w1 * e0)  # (omega x m eta)~
-    for i in range(3):
-        for j in range(3):
-            w_e = w_rho = w_w = 0.0
-            for k in range(3):
-                w_e += sk[0, i, k] * ms[3 + k, j]
-                w_rho += sk[0, i, k] * ms[3 + k, 3 + j]
-                w_w += sk[0, i, k] * sk[0, k, j]
-            gyro[i, j] = gyro[3 + i, j] = 0.0
-            gyro[i, 3 + j] = -sk[5, i, j] - w_e  # -(omega~ m eta)~ - omega~ m eta~
-            gyro[3 + i, 3 + j] = w_rho - sk[3, i, j]  # omega~ rho - (rho omega)~
-            sk[6, i, j] = w_rho
-            sk[7, i, j] = sk[1, i, j] + w_w  # alpha~ + omega~ omega~
-    for i in range(3):
-        for j in range(3):
-            force = moment = 0.0
-            for k in range(3):
-                force -= sk[7, i, k] * ms[3 + k, j]
-                moment += (
-                    sk[2, i, k] * ms[3 + k, j]
-                    + ms[3 + i, 3 + k] * sk[1, k, j]
-                    + sk[6, i, k] * sk[0, k, j]
-                    - sk[0, i, k] * sk[3, k, j]
-                )
-            stiff[i, j] = force  # -(alpha~ + omega~ omega~) m eta~
-            # a~ m eta~ + rho alpha~ + omega~ rho omega~ - omega~ (rho omega)~ - (rho alpha)~
-            stiff[3 + i, j] = moment - sk[4, i, j]
 
 
 @njit(**_JIT)
@@ -697,11 +735,12 @@ def _inertial_element(
         _inertial_point(
             rel, t, r1, hg, r0[g], mstar[g], omega, acc, alpha, int(tangent), work, rotation
         )
-        _inertial_load(ms, point, load)
         if tangent:
-            _inertial_tangent(ms, point, gpt, kpt, work[0])
+            _inertial_load(ms, point, load, gpt, kpt, work[0])
             for b in range(nn):
                 matmul_into(kpt, dphi[b], kphi[b])
+        else:
+            _inertial_load(ms, point, load)
         wq = w[g]
         for a in range(nn):
             wa = wq * hg[a]

@@ -18,7 +18,7 @@ import scipy.sparse as sp
 from aero.airfoil import LinearAirfoil
 from aero.inflow import UniformMomentum
 from aero.sections import AirData
-from elements.beam import _inertial_tangent
+from elements.beam import _inertial_load
 from elements.body import RigidBody
 from elements.inertia import rigid_inertial
 from elements.rotation import vectorized
@@ -36,16 +36,18 @@ from mbrotor.rotor.description import (
 )
 from mbrotor.rotor.hubs import HingelessHub
 
-SECTION = {
-    "EA": 1.1e7,
-    "GA2": 3e6,
-    "GA3": 3e6,
-    "GJ": 150.0,
-    "EI2": 200.0,
-    "EI3": 4000.0,
-    "m": 0.6,
-    "i22": 1e-5,
-    "i33": 7e-4,
+SECTION = {  # with the centre of mass off the reference line (every inertial coupling)
+    "EA": 6e6,
+    "GA2": 2e6,
+    "GA3": 2.5e6,
+    "GJ": 90.0,
+    "EI2": 150.0,
+    "EI3": 3000.0,
+    "m": 0.45,
+    "i22": 2e-5,
+    "i33": 5e-4,
+    "x2_cm": 0.004,
+    "x3_cm": -0.001,
 }
 
 
@@ -153,7 +155,7 @@ def test_fused_residual_equals_the_element_block_path(extras):
 
 
 def test_inertial_tangent_equals_rigid_inertial():
-    """The scalar gyroscopic and orientation-stiffness loops of the fused kernel against
+    """The scalar load, gyroscopic and orientation-stiffness loops of the fused kernel against
     elements.inertia (D3 differentiated) for random sections and motions."""
     rng = np.random.default_rng(5)
     for _ in range(20):
@@ -167,9 +169,10 @@ def test_inertial_tangent_equals_rigid_inertial():
         big_q = np.kron(np.eye(2), q)
         ms = np.ascontiguousarray(big_q @ mass @ big_q.T)
         point = rng.standard_normal((3, 3))
-        _, _, gyro, stiff = rigid_inertial(ms, point[0], point[1], point[2])
-        g, k = np.empty((6, 6)), np.empty((6, 3))
-        _inertial_tangent(ms, point, g, k, np.empty((8, 3, 3)))
+        force, moment, gyro, stiff = rigid_inertial(ms, point[0], point[1], point[2])
+        load, g, k = np.empty(6), np.empty((6, 6)), np.empty((6, 3))
+        _inertial_load(ms, point, load, g, k, np.empty((8, 3, 3)))
+        assert np.allclose(load, np.concatenate([force, moment]), rtol=0.0, atol=1e-13 * 50)
         assert np.max(np.abs(g - gyro)) < 1e-13 * np.max(np.abs(gyro))
         assert np.max(np.abs(k - stiff)) < 1e-13 * np.max(np.abs(stiff))
 
