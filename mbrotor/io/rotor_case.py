@@ -534,7 +534,7 @@ def _analysis(top: Table) -> RotorAnalysis:
     t = top.table(
         "analysis",
         ("type", "azimuth_step_deg", "rho_inf", "residual_tol", "increment_tol", "max_iterations")
-        + ("settle_revolutions",),
+        + ("settle_revolutions", "record_azimuth_step_deg"),
         ("type", "azimuth_step_deg"),
     )
     t.string("type", choices=("trim",))
@@ -552,7 +552,17 @@ def _analysis(top: Table) -> RotorAnalysis:
         max_iterations=t.integer("max_iterations", 12, minimum=2, maximum=1000),
     )
     settle = t.integer("settle_revolutions", 2, minimum=0, maximum=1000)
-    return RotorAnalysis(math.radians(step), options, settle)
+    record = None
+    if t.has("record_azimuth_step_deg"):
+        record = t.number("record_azimuth_step_deg", sign="positive", maximum=30.0)
+        steps = 360.0 / record
+        if abs(steps - round(steps)) > 1e-9 * steps:
+            raise t.error(
+                f"360 / record_azimuth_step_deg must be a whole number of steps, got {steps:g}",
+                t.key("record_azimuth_step_deg"),
+            )
+        record = math.radians(record)
+    return RotorAnalysis(math.radians(step), options, settle, record)
 
 
 def _output(top: Table, design: RotorDesign) -> RotorOutput:

@@ -27,6 +27,7 @@ import numpy as np
 
 from mbrotor.rotor.builder import Rotor
 from mbrotor.rotor.record import TrimRecord, record_revolution
+from mbrotor.rotor.step_refinement import refine_plant, steps_per_revolution
 from mbrotor.rotor.trim import (
     CoupledRotor,
     PlantState,
@@ -56,15 +57,26 @@ ROTOR_RESIDUAL_TOL = 3e-6
 
 @dataclass(frozen=True)
 class RotorAnalysis:
-    """Azimuth step (rad), scheme settings, and how many revolutions to march before trim."""
+    """Azimuth step (rad), scheme settings, how many revolutions to march before trim, and the
+    step of the recorded revolution (None: the trim's step)."""
 
     azimuth_step: float
     options: DynamicOptions
     settle_revolutions: int
+    record_step: float | None = None
 
     @property
     def steps_per_revolution(self) -> int:
         return round(2.0 * math.pi / self.azimuth_step)
+
+    @property
+    def record_steps_per_revolution(self) -> int:
+        return steps_per_revolution(self.record_step or self.azimuth_step)
+
+    @property
+    def refines(self) -> bool:
+        """Whether the recorded revolution marches at a step of its own."""
+        return self.record_steps_per_revolution != self.steps_per_revolution
 
 
 @dataclass
@@ -91,13 +103,14 @@ class TrimRunState:
     revolutions so far; the trim ``history`` (controls, loads) of every update; ``wall_s`` the
     wall time of earlier sessions of a resumed run."""
 
-    stage: str = "settle"
+    stage: str = "settle"  # settle, trim, transition (to the record step) or record
     settled: int = 0
     trim: TrimProgress | None = None
     result: TrimResult | None = None
     records: int = 0
     history: list = field(default_factory=list)
     wall_s: float = 0.0
+    refined: bool = False  # the plant marches at the record step (its wake re-meshed to it)
 
 
 @dataclass
@@ -175,12 +188,14 @@ def run_trim(
         plant = rotor.plant(analysis.steps_per_revolution, analysis.options)
     except SteadyStateError as exc:
         return outcome("failed", f"steady rotating start: {exc}")
-    limit = options.max_revolutions + analysis.settle_revolutions + 1
+    limit = options.max_revolutions + analysis.settle_revolutions + 1 + analysis.refines
     if resume is not None:
         plant.resume_state(resume.plant)
+        if run.refined:  # the checkpointed wake is re-meshed already; the step is not in it
+            plant.steps = analysis.record_steps_per_revolution
         say(f"{name}: resumed after revolution {plant.revolutions}")
     elif analysis.settle_revolutions == 0:
-        _next_stage(run, plant, targets, options)
+        _next_stage(run, plant, targets, options, analysis, say)
     try:
         while True:
             record = None
@@ -222,14 +237,26 @@ def run_trim(
         )
 
 
-def _next_stage(run: TrimRunState, plant: CoupledRotor, targets, options) -> None:
+def _next_stage(run: TrimRunState, plant: CoupledRotor, targets, options, analysis, say) -> None:
     """From settling (or a recorded revolution off the tolerances) to the trim, or without
     targets to the recorded revolution."""
     if targets is None:
         run.stage = "record"
+        _to_record_step(run, plant, analysis, say)
         return
     sensitivity = None if run.result is None else run.result.sensitivity
     run.stage, run.trim = "trim", start_trim(plant, options, sensitivity)
+
+
+def _to_record_step(run: TrimRunState, plant: CoupledRotor, analysis, say) -> None:
+    """Before the first recorded revolution: the plant switched to the record step (its free
+    wake re-meshed in age, :func:`mbrotor.rotor.step_refinement.refine_plant`) and one
+    transition revolution marched at it before recording."""
+    if run.refined or not analysis.refines:
+        return
+    refine_plant(plant, analysis.record_step, transition=0)
+    run.refined, run.stage = True, "transition"
+    say(f"recording at {math.degrees(analysis.record_step):g} deg: one transition revolution")
 
 
 def _advance(run, plant, rotor, mean, record, analysis, targets, options, say) -> bool:
@@ -238,12 +265,16 @@ def _advance(run, plant, rotor, mean, record, analysis, targets, options, say) -
     if run.stage == "settle":
         run.settled += 1
         if run.settled >= analysis.settle_revolutions:
-            _next_stage(run, plant, targets, options)
+            _next_stage(run, plant, targets, options, analysis, say)
         return False
     if run.stage == "trim":
         result = trim_revolution(plant, run.trim, mean, targets, options, run.history)
         if result is not None:
             run.stage, run.trim, run.result = "record", None, result
+            _to_record_step(run, plant, analysis, say)
+        return False
+    if run.stage == "transition":
+        run.stage = "record"
         return False
     run.records += 1
     if targets is None or within_tolerance(record.mean_loads(), targets, options):
@@ -251,5 +282,5 @@ def _advance(run, plant, rotor, mean, record, analysis, targets, options, say) -
     if run.records >= MAX_RETRIMS:
         raise TrimError("the trimmed rotor does not stay within the tolerances", run.history)
     say("the recorded revolution left the tolerances: trimming on")
-    _next_stage(run, plant, targets, options)
+    _next_stage(run, plant, targets, options, analysis, say)
     return False
