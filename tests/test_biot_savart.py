@@ -178,6 +178,64 @@ def test_numba_kernel_matches_numpy_reference():
         np.testing.assert_allclose(direct, reference, rtol=1e-12, atol=1e-12 * scale)
 
 
+def test_vectorized_kernel_on_a_helical_wake():
+    """The direct kernel (FMA contraction, reassociated sums, the one-division Vatistas form)
+    against the numpy path, which evaluates (BS) in its written order: 1e-12 per target on
+    3000 segments with cores, targets at the wake nodes (the measured worst is ~3e-15)."""
+    x1, x2, gamma = _helical_wake(250)
+    targets = np.concatenate([x1, x2[-1:]])
+    rc = 0.005 + 0.01 * np.random.default_rng(10).random(x1.shape[0])
+    direct = induced_velocity(targets, x1, x2, gamma, rc)
+    reference = induced_velocity(targets, x1, x2, gamma, rc, method="numpy")
+    error = np.linalg.norm(direct - reference, axis=1) / np.linalg.norm(reference, axis=1)
+    assert error.max() < 1e-12
+
+
+@pytest.mark.parametrize(
+    ("core", "n_vatistas"), [("vatistas", 2.0), ("vatistas", 1.5), ("lamb-oseen", 2.0)]
+)
+def test_float32_path_on_a_helical_wake(core, n_vatistas):
+    """precision="float32": relative error per target < 1e-4 against float64 on 3000 cored
+    segments (measured 2e-5 on the 8000-segment benchmark wake), the wake far from the
+    origin (the path works about the box centre)."""
+    x1, x2, gamma = _helical_wake(250)
+    offset = np.array([300.0, -200.0, 50.0])
+    targets = np.concatenate([x1, x2[-1:]]) + offset
+    kwargs = {"core": core, "n_vatistas": n_vatistas}
+    exact = induced_velocity(targets, x1 + offset, x2 + offset, gamma, 0.01, **kwargs)
+    single = induced_velocity(
+        targets, x1 + offset, x2 + offset, gamma, 0.01, precision="float32", **kwargs
+    )
+    assert single.dtype == np.float64
+    error = np.linalg.norm(single - exact, axis=1) / np.linalg.norm(exact, axis=1)
+    assert 1e-9 < error.max() < 1e-4  # really single precision, and accurate to it
+
+
+def test_float32_path_closed_forms():
+    """Float32 against the segment of half length L at distance d from its middle,
+    Gamma / (4 pi d) 2 L / sqrt(L^2 + d^2) (1e-5), the N-gon ring at its centre, and exact
+    zeros on the line, at the ends and from zero-length segments."""
+    d, half = np.array([1e-3, 0.1, 1.0, 30.0]), 10.0
+    targets = np.column_stack([np.zeros(4), d, np.zeros(4)])
+    u = induced_velocity(targets, *_line(half), GAMMA, 0.0, precision="float32")
+    exact = GAMMA / (4 * math.pi * d) * 2 * half / np.hypot(half, d)
+    np.testing.assert_allclose(u[:, 2], exact, rtol=1e-5)
+    phi = 2 * math.pi * np.arange(37) / 36
+    corners = 0.7 * np.column_stack([np.cos(phi), np.sin(phi), np.zeros_like(phi)])
+    ring = induced_velocity(
+        np.zeros((1, 3)), corners[:-1], corners[1:], GAMMA, 0.0, precision="float32"
+    )
+    exact = 36 * GAMMA * math.tan(math.pi / 36) / (2 * math.pi * 0.7)
+    np.testing.assert_allclose(ring[0], [0.0, 0.0, exact], rtol=1e-6, atol=1e-6 * exact)
+    a, b = np.array([0.1, 0.2, 0.3]), np.array([1.0, -0.5, 0.8])
+    on_line = np.array([a, b, 0.5 * (a + b), a - 2.0 * (b - a)])
+    for rc in (0.0, 0.05):
+        u = induced_velocity(on_line, a[None], b[None], GAMMA, rc, precision="float32")
+        np.testing.assert_array_equal(u, 0.0)
+        zero = induced_velocity(np.ones((2, 3)), a[None], a[None], GAMMA, rc, precision="float32")
+        np.testing.assert_array_equal(zero, 0.0)
+
+
 def test_reversal_rotation_and_superposition():
     rng = np.random.default_rng(6)
     x1, x2, gamma = _random_segments(rng, 50)
@@ -295,6 +353,8 @@ def test_empty_inputs_and_thread_count():
         ({"method": "fmm"}, "method"),
         ({"theta": 1.0}, "theta"),
         ({"leaf_size": 0}, "leaf_size"),
+        ({"precision": "float16"}, "precision"),
+        ({"precision": "float32", "method": "tree"}, "float32"),
     ],
 )
 def test_bad_input_names_the_argument(kwargs, message):

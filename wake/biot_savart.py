@@ -15,6 +15,9 @@ between r1 and r2 below 1e-12), at an endpoint, or a zero-length segment contrib
 Three paths, one formula: ``direct`` (numba, parallel over targets), ``numpy`` (vectorized
 reference) and ``tree`` (Barnes & Hut, *Nature* 324, 1986, 446-449: octree over segment
 midpoints, far clusters lumped into a vortex-particle expansion, see :func:`_far_field`).
+The numba sum (:func:`_segments_velocity`) spends 2 square roots on |r1|, |r2| and, for the
+Vatistas n = 2 core, 1 square root and 1 division on the rest of (BS) (docs/theory/wake.md,
+"Kernel arithmetic"); ``precision="float32"`` runs it in single precision.
 """
 
 from __future__ import annotations
@@ -29,7 +32,9 @@ from numba import njit, prange
 from wake.vortex_core import CORE_MODELS, LAMB_OSEEN_ALPHA, check_core_model, core_factor
 
 METHODS = ("direct", "numpy", "tree")
+PRECISIONS = ("float64", "float32")
 _ON_LINE = 1e-12  # |r1 x r2| <= _ON_LINE |r1||r2|: on the line or an endpoint, no velocity
+_ON_LINE_F32 = 1e-6  # the same in float32 (its round-off in r1 x r2 is ~6e-8 |r1||r2|)
 _MAX_DEPTH = 21  # octree levels below the root (21 bits per axis in a 63-bit Morton code)
 _STACK = 8 * (_MAX_DEPTH + 1)  # tree traversal stack per target: 7 siblings wait per level
 _MOMENTS = 34  # tree node: x_c (3), radius^2, A (3), M (9), T (18)
@@ -37,12 +42,9 @@ _CORE_REACH = 5.0  # core radii around each segment inside its tree node's spher
 _PAIRS = np.array([[0, 0], [1, 1], [2, 2], [0, 1], [0, 2], [1, 2]])  # symmetric (j, k) of T
 # numpy error model: no zero-division checks (every division is guarded or selected away)
 _JIT = {"cache": True, "error_model": "numpy"}
-# the segment sum may reassociate (it then vectorizes); no other fast-math flag
-_SUM_JIT = {**_JIT, "fastmath": {"reassoc"}}
-
-# packed segments, one row per quantity (n contiguous values each): x1 (rows 0-2),
-# x2 (3-5), Gamma / (4 pi) (6), r_c^2 (7)
-_SEG = "float64[:, ::1]"
+# the segment sum may reassociate (it then vectorizes) and fuse multiply-adds; no other
+# fast-math flag (r_c = 0 relies on inf, and dead pairs' 0 / 0 is selected away)
+_SUM_JIT = {**_JIT, "fastmath": {"reassoc", "contract"}}
 
 
 def thread_count() -> int:
@@ -62,13 +64,17 @@ def induced_velocity(
     method: str = "direct",
     theta: float = 0.5,
     leaf_size: int = 32,
+    precision: str = "float64",
 ) -> np.ndarray:
     """Velocity (m, 3) induced at targets (m, 3) by segments x1 -> x2 (n, 3) each, eq. (BS).
 
     gamma (n,) circulation (m^2/s) and core_radius (n,) r_c (m; 0 = singular line) may be
     scalars. core: "vatistas" (exponent n_vatistas) or "lamb-oseen". method: "direct",
     "numpy" or "tree"; the tree path takes the multipole-acceptance parameter theta in
-    [0, 1) (0: exact) and the number of segments per leaf, leaf_size.
+    [0, 1) (0: exact) and the number of segments per leaf, leaf_size. precision "float32"
+    (direct path only) sums in single precision about the segments' bounding-box centre,
+    in units of its size (relative error 2e-5 on the benchmark wake, see
+    :func:`_float32_velocity`); the result is float64 either way.
     """
     targets = _points("targets", targets)
     x1, x2 = _points("x1", x1), _points("x2", x2)
@@ -86,15 +92,23 @@ def induced_velocity(
         raise ValueError(f"theta must be in [0, 1), got {theta!r}")
     if int(leaf_size) < 1:
         raise ValueError(f"leaf_size must be >= 1, got {leaf_size!r}")
+    if precision not in PRECISIONS:
+        raise ValueError(f"precision must be one of {PRECISIONS}, got {precision!r}")
+    if precision == "float32" and method != "direct":
+        raise ValueError(f"precision 'float32' needs method 'direct', got {method!r}")
     out = np.zeros((targets.shape[0], 3))
     if n == 0 or targets.shape[0] == 0:
         return out
-    segments = _pack(x1, x2, gamma, core_radius)
     code = CORE_MODELS.index(core)
     if method == "numpy":
-        return _numpy_velocity(targets, segments, core=core, n_vatistas=n_vatistas)
+        strength = gamma / (4.0 * math.pi)
+        return _numpy_velocity(targets, x1, x2, strength, core_radius, core, n_vatistas)
+    if precision == "float32":
+        return _float32_velocity(targets, x1, x2, gamma, core_radius, code, float(n_vatistas))
+    segments = _pack(x1, x2, gamma, core_radius)
     if method == "direct":
-        _direct_kernel(targets, segments, code, float(n_vatistas), LAMB_OSEEN_ALPHA, out)
+        on_line2 = _ON_LINE**2
+        _direct_kernel(targets, segments, code, float(n_vatistas), LAMB_OSEEN_ALPHA, on_line2, out)
         return out
     tree = _build_tree(segments, leaf_size=int(leaf_size))
     _tree_kernel(
@@ -131,32 +145,55 @@ def _per_segment(name: str, value, n: int) -> np.ndarray:
     return a
 
 
-def _pack(x1, x2, gamma, core_radius) -> np.ndarray:
-    """Segments packed (8, n): rows x1, x2 (3 each), Gamma / (4 pi), r_c^2."""
-    seg = np.empty((8, x1.shape[0]))
+def _pack(x1, x2, gamma, core_radius, dtype=np.float64) -> np.ndarray:
+    """Segments packed (8, n): rows x1, x2 (3 each), Gamma / (4 pi) (0 for a zero-length
+    segment), r_c^2 |x2 - x1|^2."""
+    seg = np.empty((8, x1.shape[0]), dtype=dtype)
     seg[0:3], seg[3:6] = x1.T, x2.T
-    seg[6] = gamma / (4.0 * math.pi)
-    seg[7] = core_radius**2
+    length2 = np.sum((x2 - x1) ** 2, axis=1)
+    seg[6] = np.where(length2 > 0.0, gamma / (4.0 * math.pi), 0.0)
+    seg[7] = core_radius**2 * length2
     return seg
+
+
+def _float32_velocity(targets, x1, x2, gamma, core_radius, code, n_vatistas) -> np.ndarray:
+    """Direct sum in float32: coordinates about the centre c of the segments' bounding box in
+    units of its size L, x' = (x - c) / L (r_c' = r_c / L), so the float32 range holds the
+    powers of |r| in (BS); u = u' / L since (BS) is homogeneous of degree -1 in length.
+    A target within ~1e-6 of a segment's line (sin of the angle, _ON_LINE_F32) gets no
+    velocity from it."""
+    lo = np.minimum(x1.min(axis=0), x2.min(axis=0))
+    hi = np.maximum(x1.max(axis=0), x2.max(axis=0))
+    centre, size = 0.5 * (lo + hi), float(np.max(hi - lo))
+    size = size if size > 0.0 else 1.0  # all segments of zero length: no velocity anyway
+    scaled = [np.ascontiguousarray((x - centre) / size, dtype=np.float32) for x in (x1, x2)]
+    segments = _pack(*scaled, gamma, core_radius / size, dtype=np.float32)
+    points = np.ascontiguousarray((targets - centre) / size, dtype=np.float32)
+    out = np.zeros((targets.shape[0], 3))
+    on_line2 = np.float32(_ON_LINE_F32**2)
+    _direct_kernel(points, segments, code, n_vatistas, LAMB_OSEEN_ALPHA, on_line2, out)
+    return out / size
 
 
 # ---------------------------------------------------------------------------- numpy path
 
 
-def _numpy_velocity(targets, segments, *, core, n_vatistas, chunk_pairs=200_000):
+def _numpy_velocity(targets, x1, x2, strength, rc, core, n_vatistas, chunk_pairs=200_000):
     """Eq. (BS) vectorized over (target, segment) pairs, in chunks of targets."""
     out = np.zeros((targets.shape[0], 3))
-    step = max(1, chunk_pairs // segments.shape[1])
+    step = max(1, chunk_pairs // x1.shape[0])
     for start in range(0, targets.shape[0], step):
-        pairs = _pair_velocities(targets[start : start + step], segments, core, n_vatistas)
+        chunk = targets[start : start + step]
+        pairs = _pair_velocities(chunk, x1, x2, strength, rc, core, n_vatistas)
         out[start : start + step] = np.sum(pairs, axis=1)
     return out
 
 
-def _pair_velocities(targets, segments, core, n_vatistas) -> np.ndarray:
-    """(m, n, 3): eq. (BS) with core factor of each packed segment at each target."""
-    x1, x2 = segments[0:3].T[None], segments[3:6].T[None]
-    strength, rc = segments[6], np.sqrt(segments[7])
+def _pair_velocities(targets, x1, x2, strength, rc, core, n_vatistas) -> np.ndarray:
+    """(m, n, 3): eq. (BS) with core factor at each target of each segment x1 -> x2 (n, 3)
+    of strength Gamma / (4 pi) and core radius rc (n,), in the textbook order of operations
+    (the reference of the numba sum)."""
+    x1, x2 = x1[None], x2[None]
     length2 = np.sum((x2 - x1) ** 2, axis=-1)
     p = targets[:, None, :]
     r1, r2 = p - x1, p - x2
@@ -185,96 +222,91 @@ def segment_influence(
         raise ValueError(f"x1 and x2 must have the same shape, got {x1.shape} and {x2.shape}")
     core_radius = _per_segment("core_radius", core_radius, x1.shape[0])
     check_core_model(core, n_vatistas)
-    segments = _pack(x1, x2, np.ones(x1.shape[0]), core_radius)
-    return _pair_velocities(targets, segments, core, n_vatistas)
+    strength = np.full(x1.shape[0], 1.0 / (4.0 * math.pi))
+    return _pair_velocities(targets, x1, x2, strength, core_radius, core, n_vatistas)
 
 
 # ---------------------------------------------------------------------------- numba kernels
+# Compiled on first use and cached (no eager signatures): a process compiles or loads only
+# the paths it calls, and the float32 instance only when it is asked for. The packed
+# segments (:func:`_pack`) fix the types: float64 (or float32) C arrays, int64 core code.
 
 
-@njit(  # inlined in numba's IR: only then does LLVM vectorize the loops of the caller
-    f"UniTuple(float64, 5)(float64, float64, float64, {_SEG}, int64)", inline="always", **_JIT
-)
-def _singular(px, py, pz, seg, i):
-    """Eq. (BS) without core at p for segment i: (k, h^2, r1 x r2) with u = k f(h) r1 x r2.
+@njit(inline="always", **_SUM_JIT)  # inlined in numba's IR: the caller's loops vectorize
+def _pair(px, py, pz, seg, i, on_line2):
+    """Eq. (BS) without core at p for segment i, as (top, bottom, c2, r1 x r2, live) with
+    u = seg[6, i] top / bottom f r1 x r2, c2 = |r1 x r2|^2.
 
-    k = 0 (and h^2 = 1) on the segment's line, at its ends and for a zero-length segment.
+    top / bottom = (|r1| + |r2|) / (|r1||r2| (|r1||r2| + r1.r2)), the last factor taken as
+    c2 / (|r1||r2| - r1.r2) where r1.r2 < 0. live is False on the segment's line and at its
+    ends (c2 <= on_line2 |r1|^2 |r2|^2); a zero-length segment has seg[6] = 0.
     """
+    one = seg.dtype.type(1.0)
     ax, ay, az = px - seg[0, i], py - seg[1, i], pz - seg[2, i]  # r1
     bx, by, bz = px - seg[3, i], py - seg[4, i], pz - seg[5, i]  # r2
-    lx, ly, lz = seg[3, i] - seg[0, i], seg[4, i] - seg[1, i], seg[5, i] - seg[2, i]
-    length2 = lx * lx + ly * ly + lz * lz
     cx, cy, cz = ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx  # r1 x r2
     c2 = cx * cx + cy * cy + cz * cz
-    n1 = math.sqrt(ax * ax + ay * ay + az * az)
-    n2 = math.sqrt(bx * bx + by * by + bz * bz)
-    n12 = n1 * n2
+    a = ax * ax + ay * ay + az * az
+    b = bx * bx + by * by + bz * bz
     dot = ax * bx + ay * by + az * bz
-    denom = n12 + dot if dot >= 0.0 else c2 / (n12 - dot)  # |r1||r2| + r1.r2, exact form
-    tol = _ON_LINE * n12
-    live = c2 > tol * tol and length2 > 0.0  # selections, not branches: the loops vectorize
-    k = seg[6, i] * (n1 + n2) / (n12 * denom) if live else 0.0  # eq. (BS)
-    h2 = c2 / length2 if live else 1.0
-    return k, h2, cx, cy, cz
+    n1, n2 = math.sqrt(a), math.sqrt(b)
+    n12 = n1 * n2
+    ahead = dot >= 0.0  # selections, not branches: the loops vectorize
+    top = (n1 + n2) * (one if ahead else n12 - dot)
+    bottom = n12 * (n12 + dot if ahead else c2)
+    return top, bottom, c2, cx, cy, cz, c2 > on_line2 * a * b
 
 
-@njit("float64(float64, float64)", **_JIT)
-def _vatistas2(h2, rc2):
-    """Vatistas n = 2 factor h^2 / sqrt(r_c^4 + h^4) (Bhagwat & Leishman 2002); 1 at r_c = 0."""
-    s = rc2 / h2
-    return 1.0 / math.sqrt(1.0 + s * s)
+@njit(**_SUM_JIT)
+def _segments_velocity(px, py, pz, seg, start, stop, core, n_vatistas, alpha, on_line2):
+    """Sum of eq. (BS) with core factor at p over segments start..stop-1 in the precision of
+    seg (one loop per core model, so that each vectorizes).
 
-
-@njit("float64(float64, float64, float64)", **_JIT)
-def _vatistas(h2, rc2, n):
-    """Vatistas factor h^2 / (r_c^2n + h^2n)^(1/n) (Vatistas et al. 1991); 1 at r_c = 0."""
-    return (1.0 + (rc2 / h2) ** n) ** (-1.0 / n)
-
-
-@njit("float64(float64, float64, float64)", **_JIT)
-def _lamb_oseen(h2, rc2, alpha):
-    """Lamb-Oseen factor 1 - exp(-alpha h^2 / r_c^2); 1 at r_c = 0 (exp(-inf) = 0)."""
-    return -math.expm1(-alpha * h2 / rc2)
-
-
-@njit(
-    f"UniTuple(float64, 3)(float64, float64, float64, {_SEG}, int64, int64, int64, float64, "
-    "float64)",
-    **_SUM_JIT,
-)
-def _segments_velocity(px, py, pz, seg, start, stop, core, n_vatistas, alpha):
-    """Sum of eq. (BS) with core factor at p over segments start..stop-1 (one loop per core
-    model, so that the loop for Vatistas n = 2 vectorizes)."""
-    u = v = w = 0.0
+    Core factors from seg[7] = g = r_c^2 |x2 - x1|^2, with h^2 = c2 / |x2 - x1|^2:
+    Vatistas n = 2, f = c2 / sqrt(c2^2 + g^2), merged into the one division of (BS);
+    Vatistas n, f = (1 + (g / c2)^n)^(-1/n); Lamb-Oseen, f = 1 - exp(-alpha c2 / g).
+    r_c = 0 gives f = 1 in all three (g = 0).
+    """
+    zero, one = seg.dtype.type(0.0), seg.dtype.type(1.0)
+    n, alpha = seg.dtype.type(n_vatistas), seg.dtype.type(alpha)
+    u = v = w = zero  # float32 sums in float32: 16 lanes, error as with float64 sums
     if core == 1:
         for i in range(start, stop):
-            k, h2, cx, cy, cz = _singular(px, py, pz, seg, i)
-            k *= _lamb_oseen(h2, seg[7, i], alpha)
+            top, bottom, c2, cx, cy, cz, live = _pair(px, py, pz, seg, i, on_line2)
+            f = -math.expm1(-alpha * c2 / seg[7, i])  # Lamb-Oseen; exp(-inf) = 0 at r_c = 0
+            k = seg[6, i] * top * f / bottom if live else zero
             u, v, w = u + k * cx, v + k * cy, w + k * cz
-    elif n_vatistas == 2.0:
+    elif n == 2.0:
         for i in range(start, stop):
-            k, h2, cx, cy, cz = _singular(px, py, pz, seg, i)
-            k *= _vatistas2(h2, seg[7, i])
+            top, bottom, c2, cx, cy, cz, live = _pair(px, py, pz, seg, i, on_line2)
+            g = seg[7, i]
+            k = seg[6, i] * top * c2 / (bottom * math.sqrt(c2 * c2 + g * g)) if live else zero
             u, v, w = u + k * cx, v + k * cy, w + k * cz
     else:
         for i in range(start, stop):
-            k, h2, cx, cy, cz = _singular(px, py, pz, seg, i)
-            k *= _vatistas(h2, seg[7, i], n_vatistas)
+            top, bottom, c2, cx, cy, cz, live = _pair(px, py, pz, seg, i, on_line2)
+            f = (one + (seg[7, i] / c2) ** n) ** (-one / n)  # Vatistas et al. 1991
+            k = seg[6, i] * top * f / bottom if live else zero
             u, v, w = u + k * cx, v + k * cy, w + k * cz
     return u, v, w
 
 
-@njit(
-    f"void(float64[:, ::1], {_SEG}, int64, float64, float64, float64[:, ::1])",
-    parallel=True,
-    **_JIT,
-)
-def _direct_kernel(targets, segments, core, n_vatistas, alpha, out):
+@njit(parallel=True, **_JIT)
+def _direct_kernel(targets, segments, core, n_vatistas, alpha, on_line2, out):
     """out[j] = sum over all segments of eq. (BS) at targets[j]; threads over targets."""
     n = segments.shape[1]
     for j in prange(targets.shape[0]):
         u, v, w = _segments_velocity(
-            targets[j, 0], targets[j, 1], targets[j, 2], segments, 0, n, core, n_vatistas, alpha
+            targets[j, 0],
+            targets[j, 1],
+            targets[j, 2],
+            segments,
+            0,
+            n,
+            core,
+            n_vatistas,
+            alpha,
+            on_line2,
         )
         out[j, 0], out[j, 1], out[j, 2] = u, v, w
 
@@ -376,8 +408,11 @@ def _node_moments(segments: np.ndarray, nodes: np.ndarray) -> np.ndarray:
         centroid = np.add.reduceat(weight[:, None] * mid, heads) / total[:, None]
     centroid = np.where(total[:, None] > 0.0, centroid, plain)
     d = mid - centroid[node]
-    reach = np.linalg.norm(d, axis=1) + 0.5 * np.linalg.norm(dl, axis=1)
-    reach += _CORE_REACH * np.sqrt(seg[7])
+    length = np.linalg.norm(dl, axis=1)
+    reach = np.linalg.norm(d, axis=1) + 0.5 * length
+    with np.errstate(invalid="ignore", divide="ignore"):
+        core_radius = np.where(length > 0.0, np.sqrt(seg[7]) / length, 0.0)  # sqrt(g) / |dl|
+    reach += _CORE_REACH * core_radius
     second = (
         d[:, _PAIRS[:, 0]] * d[:, _PAIRS[:, 1]] + dl[:, _PAIRS[:, 0]] * dl[:, _PAIRS[:, 1]] / 12
     )
@@ -392,7 +427,7 @@ def _node_moments(segments: np.ndarray, nodes: np.ndarray) -> np.ndarray:
     return moments
 
 
-@njit("UniTuple(float64, 5)(float64[::1], int64, float64, float64, float64)", **_JIT)
+@njit(inline="always", **_JIT)
 def _second_moment_row(mom, m, rx, ry, rz):
     """Row m of T contracted with r: ((T r)_m0, (T r)_m1, (T r)_m2, trace T_m, r.T_m.r)."""
     t = mom[16 + 6 * m : 22 + 6 * m]  # xx, yy, zz, xy, xz, yz
@@ -402,7 +437,7 @@ def _second_moment_row(mom, m, rx, ry, rz):
     return p0, p1, p2, t[0] + t[1] + t[2], p0 * rx + p1 * ry + p2 * rz
 
 
-@njit("UniTuple(float64, 3)(float64, float64, float64, float64[::1])", **_JIT)
+@njit(**_JIT)
 def _far_field(px, py, pz, mom):
     """Vortex-particle far field of a cluster to second order in d / |r| (derived here).
 
@@ -451,12 +486,7 @@ def _far_field(px, py, pz, mom):
     return u, v, w
 
 
-@njit(
-    f"void(float64[:, ::1], {_SEG}, int64[:, ::1], float64[:, ::1], float64, int64, "
-    "float64, float64, float64[:, ::1])",
-    parallel=True,
-    **_JIT,
-)
+@njit(parallel=True, **_JIT)
 def _tree_kernel(targets, segments, nodes, moments, theta, core, n_vatistas, alpha, out):
     """Barnes-Hut sum: a node is lumped (_far_field) when radius < theta |p - x_c|, else its
     children are visited; a leaf that is not lumped is summed directly, eq. (BS)."""
@@ -476,8 +506,9 @@ def _tree_kernel(targets, segments, nodes, moments, theta, core, n_vatistas, alp
                 du, dv, dw = _far_field(px, py, pz, mom)
             elif nodes[k, 3] == 0:
                 first = nodes[k, 0]
+                last = first + nodes[k, 1]
                 du, dv, dw = _segments_velocity(
-                    px, py, pz, segments, first, first + nodes[k, 1], core, n_vatistas, alpha
+                    px, py, pz, segments, first, last, core, n_vatistas, alpha, _ON_LINE**2
                 )
             else:
                 for c in range(nodes[k, 2], nodes[k, 2] + nodes[k, 3]):
