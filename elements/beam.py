@@ -183,14 +183,17 @@ def interpolated_rotation(r1, rel, t, h, dh, level, rot, k, dphi, dk, mats, vecs
         k[i] = r1hr[i, 0] * rp[0] + r1hr[i, 1] * rp[1] + r1hr[i, 2] * rp[2]
     if level == 0:
         return
-    dphi[0] = 0.0
     for i in range(3):
-        dphi[0, i, i] = 1.0
+        for j in range(3):
+            dphi[0, i, j] = 1.0 if i == j else 0.0
     if level == 2:
         tangent_derivative_into(r, rp, rr)
         matmul_into(r1, rr, dhr)
-        skew_into(k, dk[0])
-        dk[0] *= -1.0
+        # dk[0] = -k~ (element by element: an in-place array operation costs more here)
+        dk[0, 0, 0] = dk[0, 1, 1] = dk[0, 2, 2] = 0.0
+        dk[0, 0, 1], dk[0, 0, 2] = k[2], -k[1]
+        dk[0, 1, 0], dk[0, 1, 2] = -k[2], k[0]
+        dk[0, 2, 0], dk[0, 2, 1] = k[1], -k[0]
     for b in range(1, nn):
         matmul_into(r1hr, t[b], p)
         if level == 2:
