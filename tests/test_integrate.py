@@ -381,3 +381,29 @@ def test_pendulum_energy_case():
     keys = pendulum_energy()
     assert keys["energy_drift_rel"][0] <= 5e-3
     assert keys["max_energy_increase_rel"][1] < 1e-4
+
+
+def test_a_halved_step_lands_on_the_step_that_failed(monkeypatch):
+    """A failed step is covered in shorter steps that end where it would have ended: every
+    multiple of dt is an accepted time (a free wake advances on that grid; it refused the
+    0.5 + 1 dt the step grew back to before)."""
+    import mbrotor.solvers.integrate as integ
+
+    model = _cantilever(n_el=2)
+    model.add_nodal_load(model.n_nodes - 1, force=(0.0, 0.0, 1.0))
+    dt, real, failed = 0.01, integ._try_step, []
+
+    def failing(model, start, h, opts, cache):  # the full step from t = 2 dt fails twice
+        if abs(start.time - 2 * dt) < 1e-12 and h > 0.75 * dt and len(failed) < 2:
+            failed.append(start.extrapolate)
+            return None, opts.max_iterations, [1.0], 0
+        return real(model, start, h, opts, cache)
+
+    monkeypatch.setattr(integ, "_try_step", failing)
+    times = []
+    integrate(model, 10 * dt, dt, on_step=lambda s: times.append(s.time))
+    assert failed == [True, False]  # first with extrapolation, then with (D12), then halved
+    t = np.array(times)
+    assert np.any(np.abs(t - 2.5 * dt) < 1e-12)  # the halved step
+    for k in range(1, 11):
+        assert np.min(np.abs(t - k * dt)) < 1e-9 * dt, f"{k} dt not reached"

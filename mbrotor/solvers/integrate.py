@@ -33,6 +33,7 @@ easy steps; then
 
 from __future__ import annotations
 
+import dataclasses
 import warnings
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -101,13 +102,15 @@ class PastStep:
 @dataclass(frozen=True)
 class DynamicState:
     """Everything the scheme carries from step to step; ``past`` holds up to two earlier
-    states for the predictor, newest first (empty at a start or after a step change)."""
+    states for the predictor, newest first (empty at a start or after a step change), and
+    ``extrapolate`` whether the predictor may use them (False once a step failed with them)."""
 
     time: float
     state: State
     motion: Motion  # velocities and true accelerations
     pseudo: np.ndarray  # algorithmic accelerations a, (n, 6)
     past: tuple[PastStep, ...] = ()
+    extrapolate: bool = True
 
 
 class DynamicsError(RuntimeError):
@@ -197,11 +200,15 @@ def predicted(start: DynamicState, h: float) -> tuple[np.ndarray, np.ndarray]:
     Both extrapolate over the earlier states of equal steps: constant with none (D12, a start
     or a changed step), linearly with one, quadratically with two. The multipliers matter most:
     the reaction forces at a blade root turn with the rotor, and held constant they leave a
-    residual of the centrifugal force times the step's azimuth.
+    residual of the centrifugal force times the step's azimuth. Extrapolation gains where a
+    step turns the response's harmonics by less than 60 deg and loses above (a harmonic turned
+    by phi per step leaves an error |2 sin(phi/2)|^k, k = 1 constant, 3 quadratic): a coarse
+    step of a flexible blade may fail with it, and :func:`integrate` then retries with (D12)
+    and keeps to it.
     """
     vd0, lam0 = start.motion.acceleration, start.state.multipliers
     past = []
-    for earlier in start.past:  # the run of earlier steps equal to this one
+    for earlier in start.past if start.extrapolate else ():  # the run of equal earlier steps
         if abs(earlier.step - h) > 1e-9 * h:
             break
         past.append(earlier)
@@ -267,7 +274,9 @@ def _try_step(model, start: DynamicState, h, opts: DynamicOptions, cache: dict):
         if rnorm <= tol and inc <= opts.increment_tol:
             driven = model.prescribed(t1, state, motion)
             past = (PastStep(h, start.motion.acceleration, start.state.multipliers),)
-            new = DynamicState(t1, model.accepted(driven[0]), driven[1], a1, past + start.past[:1])
+            new = DynamicState(
+                t1, model.accepted(driven[0]), driven[1], a1, past + start.past[:1], start.extrapolate
+            )
             return new, it, history, -1
         stale = len(history) > 1 and rnorm > opts.reuse_ratio * history[-2]
         if stale and not refresh:
@@ -305,8 +314,10 @@ def integrate(
     """March from ``initial`` (default: rest at t = 0) to ``t_end`` with steps ``dt``.
 
     ``on_step`` is called after every accepted step (write results there: whatever it has
-    written stays written if a later step fails). Failed steps are retried with halved
-    steps; the step grows back toward ``dt`` after easy steps.
+    written stays written if a later step fails). A failed step is retried once with the
+    constant predictor (D12) if it used extrapolation, then with halved steps, which grow
+    back toward ``dt`` after easy steps but land on the end of the step that failed: every
+    ``dt`` from the start is reached (a free wake advances on that grid).
     """
     opts = options or DynamicOptions()
     if not (dt > 0.0 and np.isfinite(dt)):
@@ -314,10 +325,17 @@ def integrate(
     current = initial or initial_conditions(model)
     cache: dict = {}
     h = dt
+    grid = None  # the end of the step of size dt being covered in shorter steps
     while t_end - current.time > 1e-9 * dt:
         remaining = t_end - current.time
-        h = remaining if remaining < 1.01 * h else h  # land on t_end without a sliver step
+        if grid is not None:
+            remaining = grid - current.time
+        h = remaining if remaining < 1.01 * h else h  # land without a sliver step
         new, iterations, history, worst = _try_step(model, current, h, opts, cache)
+        if new is None and current.extrapolate and current.past:
+            current = dataclasses.replace(current, extrapolate=False)  # retry with (D12)
+            cache.clear()
+            continue
         if new is None:
             if h / 2.0 < opts.min_step:
                 raise DynamicsError(
@@ -325,6 +343,8 @@ def integrate(
                     f"{h:.3g} s: residual history {', '.join(f'{r:.2e}' for r in history)}; "
                     f"worst at {model.describe_dof(max(worst, 0))}"
                 )
+            if grid is None:
+                grid = min(current.time + h, t_end)
             h /= 2.0
             cache.clear()
             continue
@@ -335,4 +355,6 @@ def integrate(
         if iterations <= opts.max_iterations // 2 and h < dt:
             h = min(2.0 * h, dt)
             cache.clear()
+        if grid is not None and grid - current.time <= 1e-9 * dt:  # on the grid again
+            grid = min(grid + dt, t_end) if h < dt else None
     return current
