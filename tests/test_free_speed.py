@@ -122,3 +122,24 @@ def test_the_inflow_sees_the_same_free_stream_at_the_new_speed():
     flight = plant.inflow.flight
     assert flight.omega == pytest.approx(plant.rotor_speed()) and flight.omega > SPEED
     assert flight.mu * flight.omega * flight.radius == pytest.approx(20.0)
+
+
+def test_the_recorded_revolution_follows_the_shaft():
+    """A spinning-up rotor's recorded revolution: the rotor speed of each step is the hub's,
+    and the azimuth (and the tip deflections' rotating frame) follow the shaft's angle, not
+    the nominal Omega t (which falls behind)."""
+    from mbrotor.rotor.record import azimuth, record_revolution
+
+    rotor = free_rotor(FreeSpeed(SPEED, 0.5, 200.0))
+    plant = rotor.plant(36)
+    plant.revolution()
+    record = record_revolution(plant, rotor)
+    a = record.arrays()
+    assert a["rotor_speed"][-1] == pytest.approx(plant.rotor_speed(), rel=1e-12)
+    assert a["rotor_speed"][-1] > a["rotor_speed"][0] + 1.0  # spinning up
+    shaft = rotor.model.joint_angles(plant.state.state)[0]
+    assert a["hub_azimuth"][-1] == pytest.approx(shaft, abs=1e-9)
+    assert a["hub_azimuth"][-1] > SPEED * a["time"][-1] * 1.002
+    psi = azimuth(rotor, a["time"], a["hub_azimuth"])
+    assert np.all((psi >= 0.0) & (psi < 2.0 * math.pi))
+    assert record.mean_rotor_speed() == pytest.approx(np.mean(a["rotor_speed"]), rel=1e-12)

@@ -293,7 +293,7 @@ def compare(measured, outcome, rotor, m2cn_radius: float) -> list:
     from mbrotor.rotor.record import azimuth, m2cn_at
 
     a = outcome.record.arrays()
-    psi = np.degrees(azimuth(rotor, a["time"]))
+    psi = np.degrees(azimuth(rotor, a["time"], a["hub_azimuth"]))
     order = np.argsort(psi)
     out = []
     for data in measured:

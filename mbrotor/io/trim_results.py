@@ -26,7 +26,7 @@ from mbrotor.io.measured import AirloadComparison, VortexComparison, comparison_
 from mbrotor.io.rotor_case import RotorCase
 from mbrotor.rotor.builder import Rotor
 from mbrotor.rotor.correlation import ADVANCING_DEG, CUTOFF_PER_REV, RETREATING_DEG
-from mbrotor.rotor.metrics import summary
+from mbrotor.rotor.metrics import summary, working_state
 from mbrotor.rotor.record import HUB_LOADS, azimuth, station_radius
 from mbrotor.rotor.trim_run import TrimOutcome
 
@@ -119,7 +119,11 @@ def write_trim(path, case: RotorCase, outcome: TrimOutcome, rotor: Rotor, compar
             a = outcome.record.arrays()
             r = f.create_group("revolution")
             _put(r, "time", a["time"], "s", "time of each step of the recorded revolution")
-            _put(r, "azimuth_deg", np.degrees(azimuth(rotor, a["time"])), "deg", "blade 1 azimuth")
+            rec = outcome.record
+            f.attrs["flow_state"] = working_state(rotor, rec.mean_loads()[0], rec.mean_rotor_speed())
+            psi = azimuth(rotor, a["time"], a["hub_azimuth"])
+            _put(r, "azimuth_deg", np.degrees(psi), "deg", "blade 1 azimuth")
+            _put(r, "rotor_speed", a["rotor_speed"], "rad/s", "hub speed about the shaft")
             for i, name in enumerate(HUB_LOADS):
                 units = {"torque": "N m", "power": "W"}.get(
                     name, "N m" if "moment" in name else "N"
@@ -297,4 +301,7 @@ def trim_table(case: RotorCase, outcome: TrimOutcome, rotor: Rotor, comparisons=
     for (key, label, units), goal in zip(names, target, strict=True):
         aim = "(no trim)" if goal is None else f"(target {goal:.2f})"
         lines.append(f"  {label:<13}{keys[key]:10.2f} {units:<4} {aim}")
+    if "flow_state" in keys:
+        speed = keys["rotor_speed_rad_s"]
+        lines.append(f"  rotor speed  {speed:10.3f} rad/s, flow state: {keys['flow_state']}")
     return "\n".join(lines + correlation_lines(comparisons))

@@ -3,8 +3,12 @@ summary keys of a trimmed case."""
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
+from aero.inflow import CrosswindFlight
+from aero.inflow.momentum import flow_state
 from mbrotor.rotor.builder import Rotor
 from mbrotor.rotor.record import azimuth, m2cn_at
 
@@ -22,6 +26,8 @@ SCALARS = (
     "real_time_ratio",
     "real_time_ratio_median",
     "status",
+    "flow_state",
+    "rotor_speed_rad_s",
     "thrust_4p_N",
     "roll_moment_4p_Nm",
     "pitch_moment_4p_Nm",
@@ -55,7 +61,10 @@ def summary(outcome, rotor: Rotor, m2cn_radius: float) -> dict:
     keys.update(
         thrust_N=float(mean[0]), roll_moment_Nm=float(mean[3]), pitch_moment_Nm=float(mean[4])
     )
-    psi = np.degrees(azimuth(rotor, a["time"]))
+    speed = rec.mean_rotor_speed()
+    keys["rotor_speed_rad_s"] = speed
+    keys["flow_state"] = working_state(rotor, float(mean[0]), speed)
+    psi = np.degrees(azimuth(rotor, a["time"], a["hub_azimuth"]))
     order = np.argsort(psi)
     keys["psi_deg"] = psi[order].tolist()
     keys["m2cn_087"] = m2cn_at(rotor, a["m2cn"][:, 0], m2cn_radius)[order].tolist()
@@ -73,6 +82,18 @@ def summary(outcome, rotor: Rotor, m2cn_radius: float) -> dict:
         keys.update(bvi_events(psi[order], m2cn, a["miss"][order, 0]))
         keys["wake_revolutions"] = float(rotor.inflow.settings.revolutions)
     return keys
+
+
+def working_state(rotor: Rotor, thrust: float, speed: float) -> str:
+    """The flow state of a trimmed rotor (:func:`aero.inflow.momentum.flow_state`: normal
+    working, vortex ring, turbulent wake or windmill brake) from its mean thrust, its speed
+    (rad/s) and the free stream in hub axes, the induced inflow of momentum theory with the
+    empirical descent curve (docs/theory/inflow_descent.md)."""
+    d = rotor.design
+    rho = rotor.flight.air.density
+    flight = CrosswindFlight.from_free_stream(speed, d.radius, rho, rotor.free_stream)
+    c_t = thrust / (rho * math.pi * d.radius**2 * (speed * d.radius) ** 2)
+    return flow_state(c_t, flight.mu, flight.mu_z)
 
 
 def bvi_events(psi_deg, m2cn, miss, *, above: int = 10, fraction: float = 0.3) -> dict:

@@ -30,6 +30,8 @@ class TrimRecord:
 
     time: list = field(default_factory=list)
     step: list = field(default_factory=list)  # the step that ended at each time
+    hub_azimuth: list = field(default_factory=list)  # (rad) the hub's, unwrapped
+    rotor_speed: list = field(default_factory=list)  # (rad/s) prescribed, or the free shaft's
     hub: list = field(default_factory=list)  # (7,) HUB_LOADS per step
     m2cn: list = field(default_factory=list)  # (blades, stations)
     m2cm: list = field(default_factory=list)
@@ -49,15 +51,20 @@ class TrimRecord:
         """Time-weighted revolution mean of the HUB_LOADS (:func:`revolution_mean`)."""
         return revolution_mean(self.hub, self.step)
 
+    def mean_rotor_speed(self) -> float:
+        """Time-weighted revolution mean of the rotor speed (rad/s)."""
+        return float(revolution_mean(np.asarray(self.rotor_speed)[:, None], self.step)[0])
+
     def mean_loads(self) -> np.ndarray:
         """Time-weighted mean (thrust, rolling, pitching moment): the trim's measure."""
         return self.mean_hub_loads()[[0, 3, 4]]
 
 
-def tip_deflections(rotor: Rotor, state, t: float) -> np.ndarray:
-    """(blades, 3): flap, lag (m) and elastic torsion (rad) of each tip (module text)."""
+def tip_deflections(rotor: Rotor, state, t: float, psi: float | None = None) -> np.ndarray:
+    """(blades, 3): flap, lag (m) and elastic torsion (rad) of each tip (module text), at hub
+    azimuth ``psi`` (default: the prescribed speed times t)."""
     model = rotor.model
-    psi = rotor.design.speed * t
+    psi = rotor.design.speed * t if psi is None else psi
     c, s = math.cos(psi), math.sin(psi)
     back = np.array([[c, s, 0.0], [-s, c, 0.0], [0.0, 0.0, 1.0]])  # R_z(-psi)
     out = np.empty((len(rotor.tips), 3))
@@ -80,12 +87,15 @@ def record_revolution(plant: CoupledRotor, rotor: Rotor) -> TrimRecord:
     def on_step(p: CoupledRotor, step, loads, airloads) -> None:
         record.step.append(step.time - (record.time[-1] if record.time else p.state.time))
         record.time.append(step.time)
+        psi = p.rotor_speed() * step.time if p.clock is None else p.clock(step.time)
+        record.hub_azimuth.append(psi)
+        record.rotor_speed.append(p.rotor_speed(step))
         record.hub.append([getattr(loads, name) for name in HUB_LOADS])
         record.m2cn.append([a.loads.m2cn for a in airloads])
         record.m2cm.append([a.loads.m2cm for a in airloads])
         record.alpha.append([a.loads.alpha for a in airloads])
         record.mach.append([a.loads.mach for a in airloads])
-        record.tip.append(tip_deflections(rotor, step.state, step.time))
+        record.tip.append(tip_deflections(rotor, step.state, step.time, psi))
         record.pitch.append(p.model.joint_angles(step.state))  # the pitch bearings
         record.inflow.append(np.array(p.inflow.states, float))
         if hasattr(p.inflow, "miss_distances") and hasattr(p.inflow, "geometry"):  # a wake
@@ -103,10 +113,12 @@ def record_revolution(plant: CoupledRotor, rotor: Rotor) -> TrimRecord:
     return record
 
 
-def azimuth(rotor: Rotor, t) -> np.ndarray:
-    """Blade 1 azimuth in [0, 2 pi); a time that lands on a whole revolution up to the
-    round-off of the summed steps (within 1e-9 rad below 2 pi) is azimuth 0, not 360 deg."""
-    psi = np.mod(rotor.design.speed * np.asarray(t), 2.0 * math.pi)
+def azimuth(rotor: Rotor, t, hub_azimuth=None) -> np.ndarray:
+    """Blade 1 azimuth in [0, 2 pi) at times ``t`` (the prescribed speed times t) or of the hub
+    angles ``hub_azimuth`` (rad; a free shaft's); an angle that lands on a whole revolution up
+    to the round-off of the summed steps (within 1e-9 rad below 2 pi) is 0, not 360 deg."""
+    angle = rotor.design.speed * np.asarray(t) if hub_azimuth is None else hub_azimuth
+    psi = np.mod(np.asarray(angle, float), 2.0 * math.pi)
     return np.where(psi > 2.0 * math.pi - 1e-9, 0.0, psi)
 
 
