@@ -255,7 +255,7 @@ def rotated_product(q, m, x, out, work):
 
 @njit(**_JIT)
 def _rotate_mass_rows(q, mstar, out, work):
-    """The entries of diag(Q, Q) M* diag(Q, Q)^T that :func:`_inertial_load` reads: out[0, 0]
+    """The entries of diag(Q, Q) M* diag(Q, Q)^T that :func:`_inertial_load_into` reads: out[0, 0]
     and rows 3..5 (the rest of out is left as it was). work (6, 6) is scratch."""
     for i in range(3):  # work rows 3..5 = Q M*[3:6, :]
         for col in range(6):
@@ -531,11 +531,12 @@ def beam_damping(u, c, v, omega, h, dh, w, t0, r0, cstar, mu):
 
 
 @njit(**_JIT)
-def _inertial_load(ms, point, load, gyro=None, stiff=None, sk=None):
+def _inertial_load_into(ms, point, load, tangent, gyro, stiff, sk):
     """[f_I; m_I] of :func:`elements.inertia.rigid_inertial_into` (FMD eq. 16.73; (B13)) into
     load (6,), the same sums written with scalars (that kernel's array views and slices cost
-    more than its arithmetic here); given gyro (6, 6), stiff (6, 3) and sk (8, 3, 3) scratch,
-    also its gyroscopic matrix and orientation stiffness ((D3) differentiated). ms: spatial
+    more than its arithmetic here); if ``tangent``, also its gyroscopic matrix into gyro
+    (6, 6) and orientation stiffness into stiff (6, 3) ((D3) differentiated), sk (8, 3, 3)
+    scratch (one signature for both: one compile). ms: spatial
     mass (6, 6) with m eta~ = ms[3:6, :3] and rho = ms[3:6, 3:6]; point: omega, a, alpha
     (3, 3).
     """
@@ -557,7 +558,7 @@ def _inertial_load(ms, point, load, gyro=None, stiff=None, sk=None):
     load[3] = ms[3, 0] * a0 + ms[3, 1] * a1 + ms[3, 2] * a2 + ra0 + w1 * rw2 - w2 * rw1
     load[4] = ms[4, 0] * a0 + ms[4, 1] * a1 + ms[4, 2] * a2 + ra1 + w2 * rw0 - w0 * rw2
     load[5] = ms[5, 0] * a0 + ms[5, 1] * a1 + ms[5, 2] * a2 + ra2 + w0 * rw1 - w1 * rw0
-    if gyro is None:
+    if not tangent:
         return
     _skew_at(sk, 0, w0, w1, w2)
     _skew_at(sk, 1, b0, b1, b2)
@@ -591,6 +592,16 @@ def _inertial_load(ms, point, load, gyro=None, stiff=None, sk=None):
             stiff[i, j] = force  # -(alpha~ + omega~ omega~) m eta~
             # a~ m eta~ + rho alpha~ + omega~ rho omega~ - omega~ (rho omega)~ - (rho alpha)~
             stiff[3 + i, j] = moment - sk[4, i, j]
+
+
+@njit(**_JIT)
+def _inertial_load(ms, point, load, gyro=None, stiff=None, sk=None):
+    """:func:`_inertial_load_into`, the matrices when gyro, stiff and sk are given."""
+    if gyro is None:
+        gyro, stiff, sk = np.empty((6, 6)), np.empty((6, 3)), np.empty((8, 3, 3))
+        _inertial_load_into(ms, point, load, False, gyro, stiff, sk)
+    else:
+        _inertial_load_into(ms, point, load, True, gyro, stiff, sk)
 
 
 @njit(**_JIT)
@@ -644,7 +655,7 @@ def beam_inertial(c, omega, acc, alpha, h, w, r0, mstar, tangent=True):
                 for b in range(nn):
                     matmul_into(kpt, rotation[2][b], kphi[b])
             else:
-                _inertial_load(ms, point, load)
+                _inertial_load_into(ms, point, load, tangent, gpt, kpt, work[0])
             wq = w[el, g]
             for a in range(nn):
                 wa = wq * hg[a]
@@ -672,7 +683,7 @@ def _inertial_work(nn):
     """Scratch of :func:`_inertial_point` and :func:`_inertial_element` (nn nodes)."""
     inertia_mats, inertia_vecs = inertial_work()
     return (
-        np.empty((8, 3, 3)),  # scratch of _inertial_load's tangent
+        np.empty((8, 3, 3)),  # scratch of _inertial_load_into's tangent
         np.empty((3, 3)),  # q
         np.empty((3, 6, 6)),  # spatial mass ms, scratch, d gyro + m ms
         np.empty((3, 3)),  # interpolated omega, acc, alpha
@@ -699,7 +710,7 @@ def _inertial_point(rel, t, r1, hg, r0, mstar, omega, acc, alpha, level, work, r
     matmul_into(rot, r0, q)
     if level:
         rotate_6x6(q, mstar, mat6[0], mat6[1])
-    else:  # the inertial forces read m and the rows of m eta~ and rho (_inertial_load)
+    else:  # the inertial forces read m and the rows of m eta~ and rho (_inertial_load_into)
         _rotate_mass_rows(q, mstar, mat6[0], mat6[1])
     for i in range(3):
         point[:, i] = 0.0
@@ -738,12 +749,10 @@ def _inertial_element(
         _inertial_point(
             rel, t, r1, hg, r0[g], mstar[g], omega, acc, alpha, int(tangent), work, rotation
         )
+        _inertial_load_into(ms, point, load, tangent, gpt, kpt, work[0])
         if tangent:
-            _inertial_load(ms, point, load, gpt, kpt, work[0])
             for b in range(nn):
                 matmul_into(kpt, dphi[b], kphi[b])
-        else:
-            _inertial_load(ms, point, load)
         wq = w[g]
         for a in range(nn):
             wa = wq * hg[a]
@@ -1209,6 +1218,8 @@ class BeamBatch:
         blocks, the largest elastic and inertial residual entries. Nodal arrays are global:
         u, c (n, 3), velocity, acceleration (n, 6), transform (n, 3, 3) or (0, 3, 3)."""
         e, i = self.elastic, self.inertial
+        if not transform.flags.writeable:  # one kernel signature: read-only arrays type apart
+            transform = transform.copy()
         return beam_dynamic(
             self.connectivity,
             u,

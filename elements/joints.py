@@ -42,8 +42,10 @@ def _cross(a, b):
 def _tangent_inverse_transpose_derivative(c, a):
     """d(H(c)^-T a)/dc with H^-T = (c0/2) I + c~/2 + c c^T/8 (from FMD eq. 13.41)."""
     ca = c[0] * a[0] + c[1] * a[1] + c[2] * a[2]
-    out = (np.outer(c, a) - np.outer(a, c)) / 8.0 - skew(a) / 2.0
-    for i in range(3):
+    out = skew(a)
+    for i in range(3):  # loops, not np.outer: the same arithmetic, a faster compile
+        for j in range(3):
+            out[i, j] = (c[i] * a[j] - a[i] * c[j]) / 8.0 - out[i, j] / 2.0
         out[i, i] += ca / 8.0
     return out
 
@@ -182,14 +184,22 @@ def revolute_spring(
     force = torque * g
     if not tangent:
         return force, stiff, damp
-    stiff = stiffness * np.outer(g, g)
+    turn = _cross(n_s, w_rel)
+    for i in range(12):  # stiffness g g^T and damping g g^T (loops, not np.outer)
+        for j in range(12):
+            gg = g[i] * g[j]
+            stiff[i, j] = stiffness * gg
+            damp[i, j] = damping * gg
     # direction change: dn_s = dpsi_A x n_s = -n_s~ dpsi_A
     sk_n = torque * skew(n_s)
-    stiff[3:6, 3:6] += sk_n
-    stiff[9:12, 3:6] -= sk_n
+    for i in range(3):
+        for j in range(3):
+            stiff[3 + i, 3 + j] += sk_n[i, j]
+            stiff[9 + i, 3 + j] -= sk_n[i, j]
     # damping rate also turns with n_s: d(rate) = (omega_B - omega_A).(dpsi_A x n_s)
-    stiff[:, 3:6] += damping * np.outer(g, _cross(n_s, w_rel))
-    damp = damping * np.outer(g, g)
+    for i in range(12):
+        for j in range(3):
+            stiff[i, 3 + j] += damping * (g[i] * turn[j])
     return force, stiff, damp
 
 
@@ -333,7 +343,9 @@ class RigidConnection:
 
     def evaluate(self, x0_a, x0_b, u_a, u_b, c_a, c_b, lam):
         args = (x0_a, x0_b, u_a, u_b, c_a, c_b, lam)
-        return rigid_connection_terms(*(np.asarray(a, float) for a in args))
+        # writable contiguous copies and an explicit tangent: the signature the batch kernel
+        # compiles (a read-only argument or an omitted default would compile it again)
+        return rigid_connection_terms(*(np.array(a, float) for a in args), True)
 
 
 @dataclass(frozen=True, eq=False)
@@ -443,14 +455,14 @@ class RevoluteJoint:
         """Phi, B and d(B^T lambda)/dq; ``theta`` (unwrapped angle) and ``time`` feed the
         driver equation theta - theta_p(t), whose row uses dtheta = n_s.(dpsi_B - dpsi_A)
         (exact on the constraint manifold)."""
-        args = [np.asarray(a, float) for a in (x0_a, x0_b, u_a, u_b, c_a, c_b, lam)]
+        args = [np.array(a, float) for a in (x0_a, x0_b, u_a, u_b, c_a, c_b, lam)]
         driven = 0.0
         if self.driver is not None:
             theta = self.angle(c_a, c_b) if theta is None else theta
             driven = float(self.driver(time))
         a1, a2 = self.normals()
         theta = 0.0 if theta is None else float(theta)
-        return revolute_terms(*args, self.axis, a1, a2, theta, driven)
+        return revolute_terms(*args, self.axis, a1, a2, theta, driven, True)
 
     def damper_terms(self, c_a, omega_a, omega_b) -> tuple[float, float]:
         """(slope, bias) of the nonlinear damper at the joint's rate (0, 0 without one)."""

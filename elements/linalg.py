@@ -150,10 +150,11 @@ def band_lu(band, kl, ku, pivots, lower, extent):
 def band_from_entries(data, take, positions, n, width):
     """Band storage (n, width) for :func:`band_lu`: zeros with data[take[i]] at the flat
     position positions[i]."""
-    band = np.zeros(n * width)
+    band = np.zeros((n, width))  # no reshape: its error path compiles slowly
     for i in range(take.shape[0]):
-        band[positions[i]] = data[take[i]]
-    return band.reshape(n, width)
+        p = positions[i]
+        band[p // width, p % width] = data[take[i]]
+    return band
 
 
 @njit(**_JIT)

@@ -314,75 +314,103 @@ def rotation_vector_tangent_inverse(theta):
     else:
         phi = np.sqrt(phi2)
         coefficient = 1.0 / phi2 - (1.0 + np.cos(phi)) / (2.0 * phi * np.sin(phi))
-    st = skew(theta)
-    out = -0.5 * st + coefficient * (np.outer(theta, theta) - phi2 * np.eye(3))
-    for i in range(3):
+    out = np.empty((3, 3))
+    skew_into(theta, out)
+    for i in range(3):  # loops, not np.outer/np.eye: the same arithmetic, a faster compile
+        for j in range(3):
+            square = theta[i] * theta[j] - (phi2 if i == j else 0.0)
+            out[i, j] = -0.5 * out[i, j] + coefficient * square
         out[i, i] += 1.0
     return out
 
 
 # ---------------------------------------------------------------------------
-# Broadcasting forms over arrays of shape (..., 3): one thin gufunc per kernel.
+# Broadcasting forms over arrays of shape (..., 3): one thin gufunc per kernel, built (and
+# compiled or loaded from numba's cache) on its first call, not at import: a process pays
+# only for the forms it uses.
 
 _F = "float64"
 
 
-@guvectorize([f"void({_F}[:], {_F}[:, :])"], "(n)->(n,n)", cache=True)
+class _LazyGufunc:
+    """A ``guvectorize(signatures, layout, cache=True)`` gufunc of ``kernel`` made on first call."""
+
+    def __init__(self, signatures, layout, kernel):
+        self._args, self._kernel, self._ufunc = (signatures, layout), kernel, None
+        self.__name__ = self.__qualname__ = kernel.__name__
+        self.__doc__ = kernel.__doc__
+
+    @property
+    def ufunc(self):
+        """The compiled gufunc."""
+        if self._ufunc is None:
+            self._ufunc = guvectorize(*self._args, cache=True)(self._kernel)
+        return self._ufunc
+
+    def __call__(self, *args, **kwargs):
+        return self.ufunc(*args, **kwargs)
+
+
+def _lazy(signatures, layout):
+    return lambda kernel: _LazyGufunc(signatures, layout, kernel)
+
+
+@_lazy([f"void({_F}[:], {_F}[:, :])"], "(n)->(n,n)")
 def _g_rotation_tensor(c, out):
     rotation_tensor_into(c, out)
 
 
-@guvectorize([f"void({_F}[:], {_F}[:, :])"], "(n)->(n,n)", cache=True)
+@_lazy([f"void({_F}[:], {_F}[:, :])"], "(n)->(n,n)")
 def _g_tangent(c, out):
     tangent_into(c, out)
 
 
-@guvectorize([f"void({_F}[:], {_F}[:, :])"], "(n)->(n,n)", cache=True)
+@_lazy([f"void({_F}[:], {_F}[:, :])"], "(n)->(n,n)")
 def _g_tangent_inverse(c, out):
     tangent_inverse_into(c, out)
 
 
-@guvectorize([f"void({_F}[:], {_F}[:], {_F}[:, :])"], "(n),(n)->(n,n)", cache=True)
+@_lazy([f"void({_F}[:], {_F}[:], {_F}[:, :])"], "(n),(n)->(n,n)")
 def _g_tangent_derivative(c, a, out):
     tangent_derivative_into(c, a, out)
 
 
-@guvectorize([f"void({_F}[:], {_F}[:], {_F}[:])"], "(n),(n)->(n)", cache=True)
+@_lazy([f"void({_F}[:], {_F}[:], {_F}[:])"], "(n),(n)->(n)")
 def _g_compose(p, q, out):
     compose_into(p, q, out)
 
 
-@guvectorize([f"void({_F}[:], {_F}[:])"], "(n)->(n)", cache=True)
+@_lazy([f"void({_F}[:], {_F}[:])"], "(n)->(n)")
 def _g_rescale(c, out):
     out[:] = wm_rescale(c)
 
 
-@guvectorize([f"void({_F}[:, :], {_F}[:])"], "(n,n)->(n)", cache=True)
+@_lazy([f"void({_F}[:, :], {_F}[:])"], "(n,n)->(n)")
 def _g_from_rotation_tensor(r, out):
     out[:] = wm_from_rotation_tensor(r)
 
 
-@guvectorize([f"void({_F}[:], {_F}[:])"], "(n)->(n)", cache=True)
+@_lazy([f"void({_F}[:], {_F}[:])"], "(n)->(n)")
 def _g_from_rotation_vector(t, out):
     out[:] = wm_from_rotation_vector(t)
 
 
-@guvectorize([f"void({_F}[:], {_F}[:])"], "(n)->(n)", cache=True)
+@_lazy([f"void({_F}[:], {_F}[:])"], "(n)->(n)")
 def _g_to_rotation_vector(c, out):
     out[:] = wm_to_rotation_vector(c)
 
 
-@guvectorize([f"void({_F}[:], {_F}[:, :])"], "(n)->(n,n)", cache=True)
+@_lazy([f"void({_F}[:], {_F}[:, :])"], "(n)->(n,n)")
 def _g_rotation_vector_tangent_inverse(t, out):
     out[:, :] = rotation_vector_tangent_inverse(t)
 
 
-@guvectorize([f"void({_F}[:], {_F}[:], {_F}[:])"], "(n),(m)->(m)", cache=True)
+@_lazy([f"void({_F}[:], {_F}[:], {_F}[:])"], "(n),(m)->(m)")
 def _g_to_quaternion(c, like, out):
     out[:] = wm_to_quaternion(c)
 
 
-@guvectorize([f"void({_F}[:], {_F}[:], {_F}[:])"], "(m),(n)->(n)", cache=True)
+@_lazy([f"void({_F}[:], {_F}[:], {_F}[:])"], "(m),(n)->(n)")
 def _g_from_quaternion(e, like, out):
     out[:] = wm_from_quaternion(e)
 

@@ -530,13 +530,13 @@ def _analytic_jacobian(x, boundary, settings) -> np.ndarray:
         np.ascontiguousarray(unpack(x, settings)[0].reshape(-1, 3)),
         np.ascontiguousarray(x1),
         np.ascontiguousarray(x2),
-        gamma / (4.0 * math.pi),
-        rc2,
-        drc2,
-        i1,
-        i2,
-        g1,
-        g2,
+        np.ascontiguousarray(gamma / (4.0 * math.pi), float),
+        np.ascontiguousarray(rc2, float),
+        np.ascontiguousarray(drc2, float),
+        np.ascontiguousarray(i1, np.int64),
+        np.ascontiguousarray(i2, np.int64),
+        np.ascontiguousarray(g1, np.int64),
+        np.ascontiguousarray(g2, np.int64),
         float(settings.n_vatistas),
         jrr,
         jrg,
@@ -554,13 +554,10 @@ def _cross(a0, a1, a2, b0, b1, b2):
     return a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0
 
 
-@njit(
-    "void(float64[:, ::1], float64[:, ::1], float64[:, ::1], float64[::1], float64[::1], "
-    "float64[::1], int64[::1], int64[::1], int64[::1], int64[::1], float64, "
-    "float64[:, :, :, ::1], float64[:, :, ::1])",
-    parallel=True,
-    cache=True,
-)
+# Compiled on first call (and cached), not at import: a run that never asks for the analytic
+# Jacobian compiles nothing here. The caller passes contiguous float64/int64 arrays, one
+# signature.
+@njit(parallel=True, cache=True)
 def _gradient_kernel(targets, x1, x2, g, rc2, drc2, i1, i2, g1, g2, n, jrr, jrg):
     """d u / d (target, x1, x2, Gamma) of eq. (BS) of wake.biot_savart with a Vatistas core,
     u = g K f(h^2, r_c^2) r1 x r2, summed into jrr[i, k] (3x3) and jrg[i, k] (3); i1, i2: the
