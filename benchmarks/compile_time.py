@@ -32,19 +32,23 @@ def _child(case: str, revolutions: int) -> dict:
     t0 = time.perf_counter()
     from numba.core import event
 
-    records: dict[str, list[float]] = {}
-    starts: list[float] = []
+    records: dict[str, list] = {}
+    starts: list[tuple[float, str]] = []
+
+    def name_of(ev):
+        func = getattr(ev.data["dispatcher"], "py_func", ev.data["dispatcher"])
+        return f"{func.__module__}.{func.__qualname__}"
 
     class CompileTimer(event.Listener):
         def on_start(self, ev):
-            starts.append(time.perf_counter())
+            starts.append((time.perf_counter(), name_of(ev)))
 
         def on_end(self, ev):
-            dt = time.perf_counter() - starts.pop()
-            func = getattr(ev.data["dispatcher"], "py_func", ev.data["dispatcher"])
-            name = f"{func.__module__}.{func.__qualname__}"
-            seconds, count = records.get(name, (0.0, 0))
-            records[name] = [seconds + dt, count + 1]
+            began, name = starts.pop()
+            seconds, count, parents = records.get(name, (0.0, 0, {}))
+            parent = starts[-1][1] if starts else "(python)"
+            parents[parent] = parents.get(parent, 0) + 1
+            records[name] = [seconds + time.perf_counter() - began, count + 1, parents]
 
     event.register("numba:compile", CompileTimer())
     from mbrotor.io.rotor_case import load_rotor_case
@@ -108,8 +112,9 @@ def report(result: dict, top: int) -> str:
     lines.append(f"process wall            {result['process_wall_s']:7.1f} s")
     lines.append("top compiles (wall s, count; nested compiles counted in their parents):")
     ranked = sorted(result["compiles"].items(), key=lambda kv: -kv[1][0])
-    for name, (seconds, count) in ranked[:top]:
-        lines.append(f"  {seconds:7.2f} s {count:3d}  {name}")
+    for name, (seconds, count, parents) in ranked[:top]:
+        called = ", ".join(p.rsplit(".", 1)[-1] for p in sorted(parents, key=parents.get)[::-1][:3])
+        lines.append(f"  {seconds:7.2f} s {count:3d}  {name}  <- {called}")
     lines.append(f"  {len(ranked)} kernels compiled")
     return "\n".join(lines)
 

@@ -823,8 +823,10 @@ def beam_dynamic(
                 local[2, a, i] = velocity[n, 3 + i]
                 local[3, a, i] = acceleration[n, i]
                 local[4, a, i] = acceleration[n, 3 + i]
-            if transform.shape[0]:
-                columns[a] = transform[n]
+            if transform.shape[0]:  # entry by entry: a slice assignment compiles slowly
+                for i in range(3):
+                    for j in range(3):
+                        columns[a, i, j] = transform[n, i, j]
         parts[:] = 0.0
         relative_rotations_into(local[1], rel, t, scratch)  # shared by both quadratures
         rotation_tensor_into(local[1, 0], r1)

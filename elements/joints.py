@@ -53,20 +53,41 @@ def _tangent_inverse_transpose_derivative(c, a):
 @njit(**_JIT)
 def _offset_terms(x_a, x_b, r_a, d0, lam_p, tangent=True):
     """Position constraint x_B - x_A - R_A d0 = 0 (D4): value, Jacobian (3, 12), force derivative
-    (``tangent=False`` skips it: an empty (0, 0) array)."""
+    (``tangent=False`` skips it: an empty (0, 0) array).
+
+    The joint kernels write entries in loops rather than assign array slices: a slice
+    assignment compiles numba's shape checks and their error messages, slowly."""
     d = _mv(r_a, d0)
-    phi = x_b - x_a - d
-    jac = np.zeros((3, 12))
-    jac[:, 3:6] = skew(d)  # d(R_A d0) = dpsi_A x d = -d~ dpsi_A
+    phi = np.empty(3)
     for i in range(3):
+        phi[i] = x_b[i] - x_a[i] - d[i]
+    jac = np.zeros((3, 12))
+    sk_d = skew(d)  # d(R_A d0) = dpsi_A x d = -d~ dpsi_A
+    for i in range(3):
+        for j in range(3):
+            jac[i, 3 + j] = sk_d[i, j]
         jac[i, i] = -1.0
         jac[i, 6 + i] = 1.0
     if not tangent:
         return phi, jac, np.zeros((0, 0))
     k = np.zeros((12, 12))
     # psi_A row of B^T lam_p is d~^T lam_p = lam_p x d; its derivative: -lam_p~ d~ dpsi_A
-    k[3:6, 3:6] = -_mm(skew(lam_p), skew(d))
+    product = _mm(skew(lam_p), sk_d)
+    for i in range(3):
+        for j in range(3):
+            k[3 + i, 3 + j] = -product[i, j]
     return phi, jac, k
+
+
+@njit(**_JIT)
+def _positions(x0_a, x0_b, u_a, u_b):
+    """x_A = x0_A + u_A, x_B = x0_B + u_B and the reference offset d0 = x0_B - x0_A."""
+    x_a, x_b, d0 = np.empty(3), np.empty(3), np.empty(3)
+    for i in range(3):
+        x_a[i] = x0_a[i] + u_a[i]
+        x_b[i] = x0_b[i] + u_b[i]
+        d0[i] = x0_b[i] - x0_a[i]
+    return x_a, x_b, d0
 
 
 @njit(**_JIT)
@@ -74,27 +95,57 @@ def rigid_connection_terms(x0_a, x0_b, u_a, u_b, c_a, c_b, lam, tangent=True):
     """Phi (6), B (6, 12) and d(B^T lambda)/dq of a rigid connection (FMD ch. 10; D4, D5);
     ``tangent=False`` skips d(B^T lambda)/dq (an empty (0, 0) array)."""
     r_a = wm_rotation_tensor(c_a)
-    phi_p, jac_p, k = _offset_terms(x0_a + u_a, x0_b + u_b, r_a, x0_b - x0_a, lam[:3], tangent)
-    r = wm_compose(c_b, -c_a)
+    x_a, x_b, d0 = _positions(x0_a, x0_b, u_a, u_b)
+    phi_p, jac_p, k = _offset_terms(x_a, x_b, r_a, d0, lam[:3], tangent)
+    neg = np.empty(3)
+    for i in range(3):
+        neg[i] = -c_a[i]
+    r = wm_compose(c_b, neg)
     rr = wm_rotation_tensor(r)
     hinv = wm_tangent_inverse(r)
     hinv_rr = _mm(hinv, rr)
     jac = np.zeros((6, 12))
-    jac[:3] = jac_p
-    # dr = H^-1 (dpsi_B - R dpsi_A)
-    jac[3:, 3:6] = -hinv_rr
-    jac[3:, 9:12] = hinv
+    for i in range(3):
+        for j in range(12):
+            jac[i, j] = jac_p[i, j]
+        for j in range(3):  # dr = H^-1 (dpsi_B - R dpsi_A)
+            jac[3 + i, 3 + j] = -hinv_rr[i, j]
+            jac[3 + i, 9 + j] = hinv[i, j]
     if tangent:
-        # forces: psi_B: g = H^-T lam_r; psi_A: -R^T g
-        g = _mv(hinv.T, lam[3:])
-        dg = _mm(_tangent_inverse_transpose_derivative(r, lam[3:]), jac[3:])
-        k[9:12] += dg
-        k[3:6] -= _mm(rr.T, dg)
-        k[3:6, 9:12] -= _mm(rr.T, skew(g))  # -d(R^T) g, dpsi_B part
-        k[3:6, 3:6] += skew(_mv(rr.T, g))  # dpsi_A part
+        # forces: psi_B: g = H^-T lam_r; psi_A: -R^T g (R^T products summed as _mm/_mv do)
+        lam_r = lam[3:]
+        g, rtg = np.empty(3), np.empty(3)
+        for i in range(3):
+            g[i] = 0.0 + hinv[0, i] * lam_r[0] + hinv[1, i] * lam_r[1] + hinv[2, i] * lam_r[2]
+        for i in range(3):
+            rtg[i] = 0.0 + rr[0, i] * g[0] + rr[1, i] * g[1] + rr[2, i] * g[2]
+        derivative = _tangent_inverse_transpose_derivative(r, lam_r)
+        dg = np.empty((3, 12))
+        for i in range(3):
+            for j in range(12):
+                acc = 0.0
+                for m in range(3):
+                    acc += derivative[i, m] * jac[3 + m, j]
+                dg[i, j] = acc
+        for i in range(3):
+            for j in range(12):
+                k[9 + i, j] += dg[i, j]
+                acc = 0.0
+                for m in range(3):
+                    acc += rr[m, i] * dg[m, j]
+                k[3 + i, j] -= acc
+        sk_g, sk_rtg = skew(g), skew(rtg)
+        for i in range(3):
+            for j in range(3):
+                # -d(R^T) g, dpsi_B part; then the dpsi_A part
+                k[3 + i, 9 + j] -= (
+                    0.0 + rr[0, i] * sk_g[0, j] + rr[1, i] * sk_g[1, j] + rr[2, i] * sk_g[2, j]
+                )
+                k[3 + i, 3 + j] += sk_rtg[i, j]
     phi = np.empty(6)
-    phi[:3] = phi_p
-    phi[3:] = r
+    for i in range(3):
+        phi[i] = phi_p[i]
+        phi[3 + i] = r[i]
     return phi, jac, k
 
 
@@ -123,40 +174,51 @@ def revolute_terms(x0_a, x0_b, u_a, u_b, c_a, c_b, lam, axis, a1, a2, theta, the
     skips d(B^T lambda)/dq (an empty (0, 0) array)."""
     m = lam.shape[0]
     r_a, r_b = wm_rotation_tensor(c_a), wm_rotation_tensor(c_b)
-    phi_p, jac_p, k = _offset_terms(x0_a + u_a, x0_b + u_b, r_a, x0_b - x0_a, lam[:3], tangent)
+    x_a, x_b, d0 = _positions(x0_a, x0_b, u_a, u_b)
+    phi_p, jac_p, k = _offset_terms(x_a, x_b, r_a, d0, lam[:3], tangent)
     b = _mv(r_b, axis)
     phi = np.empty(m)
     jac = np.zeros((m, 12))
-    phi[:3] = phi_p
-    jac[:3] = jac_p
+    for i in range(3):
+        phi[i] = phi_p[i]
+        for j in range(12):
+            jac[i, j] = jac_p[i, j]
     sk_b = skew(b)
     for i in range(2):
         p = _mv(r_a, a1 if i == 0 else a2)
         phi[3 + i] = np.dot(p, b)
         pxb = _cross(p, b)  # d(p.b) = (p x b).(dpsi_A - dpsi_B)
-        jac[3 + i, 3:6] = pxb
-        jac[3 + i, 9:12] = -pxb
+        for j in range(3):
+            jac[3 + i, 3 + j] = pxb[j]
+            jac[3 + i, 9 + j] = -pxb[j]
         if not tangent:
             continue
         # d(p x b) = b~ p~ dpsi_A - p~ b~ dpsi_B
         sk_p = skew(p)
         lam_i = lam[3 + i]
-        dpxb_a = lam_i * _mm(sk_b, sk_p)
-        dpxb_b = -lam_i * _mm(sk_p, sk_b)
-        k[3:6, 3:6] += dpxb_a
-        k[3:6, 9:12] += dpxb_b
-        k[9:12, 3:6] -= dpxb_a
-        k[9:12, 9:12] -= dpxb_b
+        bp, pb = _mm(sk_b, sk_p), _mm(sk_p, sk_b)
+        for r in range(3):
+            for c in range(3):
+                dpxb_a = lam_i * bp[r, c]
+                dpxb_b = -lam_i * pb[r, c]
+                k[3 + r, 3 + c] += dpxb_a
+                k[3 + r, 9 + c] += dpxb_b
+                k[9 + r, 3 + c] -= dpxb_a
+                k[9 + r, 9 + c] -= dpxb_b
     if m == 6:
         n_s = _mv(r_a, axis)
         phi[5] = theta - theta_p
-        jac[5, 3:6] = -n_s
-        jac[5, 9:12] = n_s
+        for j in range(3):
+            jac[5, 3 + j] = -n_s[j]
+            jac[5, 9 + j] = n_s[j]
         if tangent:
             # the driving torque lam_5 turns with n_s: dn_s = -n_s~ dpsi_A
-            sk_n = lam[5] * skew(n_s)
-            k[3:6, 3:6] += sk_n
-            k[9:12, 3:6] -= sk_n
+            sk_n = skew(n_s)
+            for r in range(3):
+                for c in range(3):
+                    v = lam[5] * sk_n[r, c]
+                    k[3 + r, 3 + c] += v
+                    k[9 + r, 3 + c] -= v
     return phi, jac, k
 
 
@@ -179,8 +241,9 @@ def revolute_spring(
     w_rel = omega_b - omega_a
     torque = stiffness * (theta - rest) + damping * np.dot(n_s, w_rel) + bias
     g = np.zeros(12)  # dtheta/dq
-    g[3:6] = -n_s
-    g[9:12] = n_s
+    for i in range(3):
+        g[3 + i] = -n_s[i]
+        g[9 + i] = n_s[i]
     force = torque * g
     if not tangent:
         return force, stiff, damp
@@ -318,14 +381,29 @@ def revolute_blocks(
         )
         if not tangent:
             _fill_residual(phi, jac, lam[j], res[j])
-            res[j, :12] += f
+            for i in range(12):
+                res[j, i] += f[i]
             continue
-        _fill_block(phi, jac, k + ks, lam[j], factors[0], res[j], mat[j])
-        res[j, :12] += f
-        cs *= factors[1]
-        cs[:, 3:6] = _mm(cs[:, 3:6], transform_a[j])
-        cs[:, 9:12] = _mm(cs[:, 9:12], transform_b[j])
-        mat[j, :12, :12] += cs
+        for i in range(12):
+            for c in range(12):
+                ks[i, c] += k[i, c]  # k + ks
+        _fill_block(phi, jac, ks, lam[j], factors[0], res[j], mat[j])
+        ta, tb = transform_a[j], transform_b[j]
+        for i in range(12):
+            res[j, i] += f[i]
+            row = mat[j, i]
+            for c in range(12):
+                cs[i, c] *= factors[1]
+            for q in range(3):  # rotation columns of the damping times T_A, T_B
+                acc_a, acc_b = 0.0, 0.0
+                for e in range(3):
+                    acc_a += cs[i, 3 + e] * ta[e, q]
+                    acc_b += cs[i, 9 + e] * tb[e, q]
+                row[3 + q] += acc_a
+                row[9 + q] += acc_b
+            for q in range(3):
+                row[q] += cs[i, q]
+                row[6 + q] += cs[i, 6 + q]
     return res, mat
 
 

@@ -227,7 +227,8 @@ def wm_to_quaternion(c):
     c0 = wm_scalar(cr)
     out = np.empty(4)
     out[0] = c0 / (4.0 - c0)
-    out[1:] = cr / (4.0 - c0)
+    for i in range(3):  # entry by entry: a slice assignment compiles numba's shape checks
+        out[1 + i] = cr[i] / (4.0 - c0)
     return out
 
 
@@ -351,6 +352,14 @@ class _LazyGufunc:
         return self.ufunc(*args, **kwargs)
 
 
+@njit(**_JIT)
+def _copy_vector(value, out):
+    """out[:] = value entry by entry (a slice assignment compiles numba's shape checks and
+    their error messages, slowly)."""
+    for i in range(out.shape[0]):
+        out[i] = value[i]
+
+
 def _lazy(signatures, layout):
     return lambda kernel: _LazyGufunc(signatures, layout, kernel)
 
@@ -382,37 +391,39 @@ def _g_compose(p, q, out):
 
 @_lazy([f"void({_F}[:], {_F}[:])"], "(n)->(n)")
 def _g_rescale(c, out):
-    out[:] = wm_rescale(c)
+    _copy_vector(wm_rescale(c), out)
 
 
 @_lazy([f"void({_F}[:, :], {_F}[:])"], "(n,n)->(n)")
 def _g_from_rotation_tensor(r, out):
-    out[:] = wm_from_rotation_tensor(r)
+    _copy_vector(wm_from_rotation_tensor(r), out)
 
 
 @_lazy([f"void({_F}[:], {_F}[:])"], "(n)->(n)")
 def _g_from_rotation_vector(t, out):
-    out[:] = wm_from_rotation_vector(t)
+    _copy_vector(wm_from_rotation_vector(t), out)
 
 
 @_lazy([f"void({_F}[:], {_F}[:])"], "(n)->(n)")
 def _g_to_rotation_vector(c, out):
-    out[:] = wm_to_rotation_vector(c)
+    _copy_vector(wm_to_rotation_vector(c), out)
 
 
 @_lazy([f"void({_F}[:], {_F}[:, :])"], "(n)->(n,n)")
 def _g_rotation_vector_tangent_inverse(t, out):
-    out[:, :] = rotation_vector_tangent_inverse(t)
+    value = rotation_vector_tangent_inverse(t)
+    for i in range(3):
+        _copy_vector(value[i], out[i])
 
 
 @_lazy([f"void({_F}[:], {_F}[:], {_F}[:])"], "(n),(m)->(m)")
 def _g_to_quaternion(c, like, out):
-    out[:] = wm_to_quaternion(c)
+    _copy_vector(wm_to_quaternion(c), out)
 
 
 @_lazy([f"void({_F}[:], {_F}[:], {_F}[:])"], "(m),(n)->(n)")
 def _g_from_quaternion(e, like, out):
-    out[:] = wm_from_quaternion(e)
+    _copy_vector(wm_from_quaternion(e), out)
 
 
 def _to_quaternion(c):
