@@ -10,7 +10,11 @@ joints, one LU and one solve. ``--compare`` alternates the fused assembly (issue
 the element-block path it replaced (``Model.reference_assembly``) in rounds of a quarter of
 the run each and prints the ratio of the median step times.
 
-Usage: python benchmarks/step.py [--revolutions N] [--compare]
+``--rotor-tolerances``: Newton's tolerances of rotor marches (residual 3e-6 of the largest
+element force, ``mbrotor.rotor.trim_run.ROTOR_RESIDUAL_TOL``, increments 1e-6) instead of the
+generalized-alpha defaults (1e-8, 1e-8).
+
+Usage: python benchmarks/step.py [--revolutions N] [--compare] [--rotor-tolerances]
 """
 
 from __future__ import annotations
@@ -35,6 +39,7 @@ from mbrotor.rotor.description import (
     RotorDesign,
 )
 from mbrotor.rotor.hubs import HingelessHub
+from mbrotor.rotor.trim_run import ROTOR_RESIDUAL_TOL
 from mbrotor.solvers.integrate import (
     DynamicOptions,
     GeneralizedAlpha,
@@ -84,10 +89,13 @@ def main() -> None:
         help="alternate the fused assembly with the element-block path it replaced "
         "(Model.reference_assembly) in one sitting and print the ratios",
     )
+    parser.add_argument("--rotor-tolerances", action="store_true")
     args = parser.parse_args()
     model = hart2_sized_model()
     dt = np.radians(1.0) / OMEGA
     opts = DynamicOptions(scheme=GeneralizedAlpha(0.8))
+    if args.rotor_tolerances:
+        opts = DynamicOptions(opts.scheme, residual_tol=ROTOR_RESIDUAL_TOL, increment_tol=1e-6)
     # start in rigid rotation at OMEGA; the first revolution is the warm-up (JIT, transient)
     spin = np.array([0.0, 0.0, OMEGA])
     velocity = np.zeros((model.n_nodes, 6))

@@ -120,7 +120,9 @@ def write_trim(path, case: RotorCase, outcome: TrimOutcome, rotor: Rotor, compar
             r = f.create_group("revolution")
             _put(r, "time", a["time"], "s", "time of each step of the recorded revolution")
             rec = outcome.record
-            f.attrs["flow_state"] = working_state(rotor, rec.mean_loads()[0], rec.mean_rotor_speed())
+            f.attrs["flow_state"] = working_state(
+                rotor, rec.mean_loads()[0], rec.mean_rotor_speed()
+            )
             psi = azimuth(rotor, a["time"], a["hub_azimuth"])
             _put(r, "azimuth_deg", np.degrees(psi), "deg", "blade 1 azimuth")
             _put(r, "rotor_speed", a["rotor_speed"], "rad/s", "hub speed about the shaft")

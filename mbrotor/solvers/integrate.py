@@ -275,7 +275,12 @@ def _try_step(model, start: DynamicState, h, opts: DynamicOptions, cache: dict):
             driven = model.prescribed(t1, state, motion)
             past = (PastStep(h, start.motion.acceleration, start.state.multipliers),)
             new = DynamicState(
-                t1, model.accepted(driven[0]), driven[1], a1, past + start.past[:1], start.extrapolate
+                t1,
+                model.accepted(driven[0]),
+                driven[1],
+                a1,
+                past + start.past[:1],
+                start.extrapolate,
             )
             return new, it, history, -1
         stale = len(history) > 1 and rnorm > opts.reuse_ratio * history[-2]
