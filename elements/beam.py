@@ -51,7 +51,6 @@ from elements.rotation import (
     compose_into,
     rotation_tensor_into,
     skew,
-    skew_into,
     tangent_derivative_into,
     tangent_into,
     tangent_inverse_into,
@@ -153,6 +152,8 @@ def rotation_work(nn):
     )
 
 
+# Callers pass ``level`` as np.int64(...), not a bare constant: numba compiles a separate
+# specialization for each literal integer argument.
 @njit(**_JIT)
 def interpolated_rotation(r1, rel, t, h, dh, level, rot, k, dphi, dk, mats, vecs):
     """Rotation at a point and, by ``level``, its first variations with respect to nodal dpsi.
@@ -471,7 +472,7 @@ def beam_damping(u, c, v, omega, h, dh, w, t0, r0, cstar, mu):
         for g in range(ng):
             hg = h[g]
             dg = dh[el, g]
-            interpolated_rotation(r1, rel, t, hg, dg, 0, rot, k, dphi, dk, mats, vecs)
+            interpolated_rotation(r1, rel, t, hg, dg, np.int64(0), rot, k, dphi, dk, mats, vecs)
             for i in range(3):
                 acc, a_om, a_dom, a_dv = t0[el, g, i], 0.0, 0.0, 0.0
                 for a in range(nn):
@@ -894,7 +895,7 @@ def beam_distributed(c, h, w, dead, follower):
         rotation_tensor_into(c[el, 0], r1)
         for g in range(ng):
             hg = h[g]
-            interpolated_rotation(r1, rel, t, hg, hg, 1, rot, k, dphi, dk, mats, vecs)
+            interpolated_rotation(r1, rel, t, hg, hg, np.int64(1), rot, k, dphi, dk, mats, vecs)
             pf = _mv(rot, follower[el, 0:3])
             pm = _mv(rot, follower[el, 3:6])
             wq = w[el, g]
@@ -929,7 +930,9 @@ def beam_sectional(u, c, h, dh, t0, r0, cstar, x0):
         rel, t = relative_rotations(c[el])
         rotation_tensor_into(c[el, 0], r1)
         for g in range(ng):
-            interpolated_rotation(r1, rel, t, h[g], dh[el, g], 0, rot, k, dphi, dk, mats, vecs)
+            interpolated_rotation(
+                r1, rel, t, h[g], dh[el, g], np.int64(0), rot, k, dphi, dk, mats, vecs
+            )
             xp = t0[el, g].copy()
             for a in range(nn):
                 xp += dh[el, g, a] * u[el, a]
