@@ -150,10 +150,10 @@ def band_lu(band, kl, ku, pivots, lower, extent):
 def band_from_entries(data, take, positions, n, width):
     """Band storage (n, width) for :func:`band_lu`: zeros with data[take[i]] at the flat
     position positions[i]."""
-    band = np.zeros((n, width))  # no reshape: its error path compiles slowly
+    band = np.zeros((n, width))  # written through .flat: a reshape's error path compiles slowly
+    flat = band.flat
     for i in range(take.shape[0]):
-        p = positions[i]
-        band[p // width, p % width] = data[take[i]]
+        flat[positions[i]] = data[take[i]]
     return band
 
 
