@@ -6,8 +6,10 @@ The measurement runs in a subprocess with a fresh XDG_CACHE_HOME in a temporary 
 processes compiling into one numba cache at once can break later calls; a fresh cache per
 measurement is also what a fresh machine sees). A listener on numba's ``numba:compile`` event
 records the wall seconds of every compile, a nested compile counted in its parent too, so the
-column does not add up to the total. ``--cache DIR`` reuses DIR instead (run twice to see the
-warm-cache start). Print the machine load beside the figures: the machine is shared.
+column does not add up to the total; after each kernel, the kernels whose compile compiled it
+("(python)": called from Python, or from a gufunc's build). ``--cache DIR`` reuses DIR
+instead (run twice to see the warm-cache start). Print the machine load beside the figures:
+the machine is shared.
 
 Usage: python benchmarks/compile_time.py [CASE] [--top N] [--revolutions N] [--cache DIR] [--json]
 """
