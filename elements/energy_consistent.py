@@ -64,7 +64,7 @@ def beam_strain_energy_gradient(u, c, h, dh, w, t0, r0, cstar):
         for g in range(ng):
             hg = h[g]
             dg = dh[el, g]
-            interpolated_rotation(r1, rel, t, hg, dg, 2, rot, k, dphi, dk, mats, vecs)
+            interpolated_rotation(r1, rel, t, hg, dg, np.int64(2), rot, k, dphi, dk, mats, vecs)
             for i in range(3):
                 acc = t0[el, g, i]
                 for a in range(nn):
