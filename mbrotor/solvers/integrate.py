@@ -337,7 +337,10 @@ def integrate(
             remaining = grid - current.time
         h = remaining if remaining < 1.01 * h else h  # land without a sliver step
         new, iterations, history, worst = _try_step(model, current, h, opts, cache)
-        if new is None and current.extrapolate and current.past:
+        extrapolated = current.extrapolate and any(
+            abs(p.step - h) <= 1e-9 * h for p in current.past[:1]
+        )
+        if new is None and extrapolated:
             current = dataclasses.replace(current, extrapolate=False)  # retry with (D12)
             cache.clear()
             continue
