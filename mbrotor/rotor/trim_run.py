@@ -5,7 +5,9 @@ Sequence: march ``settle_revolutions`` at the case's controls, trim to the targe
 (:func:`mbrotor.rotor.trim.trim_revolution`; without targets the controls stay as given), then
 march one more revolution recording every step (:class:`mbrotor.rotor.record.TrimRecord`); a
 recorded revolution that leaves the tolerances is trimmed on (at most ``MAX_RETRIMS`` recorded
-revolutions).
+revolutions). With a record step of its own (``RotorAnalysis.record_step``) the plant switches
+to it before the first recorded revolution (a free wake re-meshed in age) and marches one
+transition revolution at it; a retrim then goes on at that step.
 
 Checkpoint and restart: the run advances one revolution at a time from an explicit state,
 :class:`TrimRunState` (its stage, counters, the trim's :class:`mbrotor.rotor.trim.TrimProgress`
