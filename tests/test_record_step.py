@@ -12,7 +12,7 @@ import shutil
 import h5py
 import numpy as np
 import pytest
-from test_resume import TIMINGS, assert_identical
+from test_resume import TIMINGS, assert_identical, trim_copying_partials
 from test_trim_end_to_end import STEP_DEG, write_case
 
 from mbrotor.commands.trim import trim_case, trim_file
@@ -37,23 +37,10 @@ def _case(folder, record_deg=None):
 @pytest.fixture(scope="module")
 def refined(tmp_path_factory):
     """A run recorded at a third of its step, the ``.partial`` copied after each revolution."""
-    import mbrotor.commands.trim as command
-
     folder = tmp_path_factory.mktemp("record_step")
     path = _case(folder, RECORD_DEG)
-    copies, write = {}, command.write_trim
-
-    def copying(target, case, outcome, rotor, comparisons=()):
-        written = write(target, case, outcome, rotor, comparisons)
-        if outcome.status == "running":
-            copies[outcome.revolutions] = shutil.copy(written, folder / f"rev{outcome.revolutions}")
-        return written
-
-    command.write_trim = copying
-    try:
-        outcome, _, out, _ = trim_case(load_rotor_case(path), folder / "refined.h5")
-    finally:
-        command.write_trim = write
+    out = folder / "refined.h5"
+    outcome, copies = trim_copying_partials(path, out)
     assert outcome.status == "complete", outcome.message
     return path, out, outcome, copies
 

@@ -127,16 +127,12 @@ def test_run_resume_refuses_a_changed_case_text(tmp_path, capsys):
 # -- mbrotor trim --------------------------------------------------------------------------
 
 
-@pytest.fixture(scope="module")
-def trimmed(tmp_path_factory):
-    """An uninterrupted trim of the stiff rotor of tests/test_trim_end_to_end.py, with the
-    ``.partial`` file copied after every revolution's checkpoint, and the phase it was in."""
+def trim_copying_partials(case_path: Path, out: Path):
+    """Trim ``case_path`` uninterrupted into ``out``, copying the ``.partial`` file beside it
+    after every revolution's checkpoint: the outcome and the copies by revolution."""
     import mbrotor.commands.trim as command
 
-    folder = tmp_path_factory.mktemp("trim")
-    case_path = write_case(folder, settle=2)
-    case = load_rotor_case(case_path)
-    out = folder / "reference.h5"
+    folder = out.parent
     copies, write = {}, command.write_trim
 
     def copying(path, case, outcome, rotor, comparisons=()):
@@ -147,11 +143,22 @@ def trimmed(tmp_path_factory):
 
     command.write_trim = copying
     try:
-        outcome, _, _, _ = trim_case(case, out)
+        outcome, _, _, _ = trim_case(load_rotor_case(case_path), out)
     finally:
         command.write_trim = write
+    return outcome, {k: Path(v) for k, v in copies.items()}
+
+
+@pytest.fixture(scope="module")
+def trimmed(tmp_path_factory):
+    """An uninterrupted trim of the stiff rotor of tests/test_trim_end_to_end.py, with the
+    ``.partial`` file copied after every revolution's checkpoint, and the phase it was in."""
+    folder = tmp_path_factory.mktemp("trim")
+    case_path = write_case(folder, settle=2)
+    out = folder / "reference.h5"
+    outcome, copies = trim_copying_partials(case_path, out)
     assert outcome.status == "complete"
-    return folder, case_path, out, {k: Path(v) for k, v in copies.items()}
+    return folder, case_path, out, copies
 
 
 def _stage(copy: Path) -> str:

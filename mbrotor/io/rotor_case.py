@@ -538,13 +538,7 @@ def _analysis(top: Table) -> RotorAnalysis:
         ("type", "azimuth_step_deg"),
     )
     t.string("type", choices=("trim",))
-    step = t.number("azimuth_step_deg", sign="positive", maximum=30.0)
-    steps = 360.0 / step
-    if abs(steps - round(steps)) > 1e-9 * steps:
-        raise t.error(
-            f"360 / azimuth_step_deg must be a whole number of steps, got {steps:g}",
-            t.key("azimuth_step_deg"),
-        )
+    step = _whole_step(t, "azimuth_step_deg")
     options = DynamicOptions(
         scheme=GeneralizedAlpha(t.number("rho_inf", 0.6, minimum=0.0, maximum=1.0)),
         residual_tol=t.number("residual_tol", ROTOR_RESIDUAL_TOL, sign="positive"),
@@ -552,17 +546,17 @@ def _analysis(top: Table) -> RotorAnalysis:
         max_iterations=t.integer("max_iterations", 12, minimum=2, maximum=1000),
     )
     settle = t.integer("settle_revolutions", 2, minimum=0, maximum=1000)
-    record = None
-    if t.has("record_azimuth_step_deg"):
-        record = t.number("record_azimuth_step_deg", sign="positive", maximum=30.0)
-        steps = 360.0 / record
-        if abs(steps - round(steps)) > 1e-9 * steps:
-            raise t.error(
-                f"360 / record_azimuth_step_deg must be a whole number of steps, got {steps:g}",
-                t.key("record_azimuth_step_deg"),
-            )
-        record = math.radians(record)
-    return RotorAnalysis(math.radians(step), options, settle, record)
+    record = _whole_step(t, "record_azimuth_step_deg") if t.has("record_azimuth_step_deg") else None
+    return RotorAnalysis(step, options, settle, record)
+
+
+def _whole_step(t: Table, key: str) -> float:
+    """An azimuth step (deg in the file, rad returned) that divides the revolution."""
+    step = t.number(key, sign="positive", maximum=30.0)
+    steps = 360.0 / step
+    if abs(steps - round(steps)) > 1e-9 * steps:
+        raise t.error(f"360 / {key} must be a whole number of steps, got {steps:g}", t.key(key))
+    return math.radians(step)
 
 
 def _output(top: Table, design: RotorDesign) -> RotorOutput:
