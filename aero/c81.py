@@ -117,6 +117,13 @@ class C81Table:
         mach, alpha = getattr(self, f"mach_{name}"), getattr(self, f"alpha_{name}_deg")
         return mach, alpha, getattr(self, name)
 
+    def kernel_grids(self) -> tuple[np.ndarray, ...]:
+        """(alpha_rad, mach, values) of cl, cd and cm in turn (nine arrays), the arguments of
+        :func:`bilinear_kernel` for callers that look the table up in compiled code."""
+        return tuple(
+            a for k, n in enumerate(_COEFFICIENTS) for a in (self._alpha_rad[k], *self.grid(n)[::2])
+        )
+
     def coefficients(self, alpha, mach):
         """(cl, cd, cm) at angle of attack ``alpha`` [rad] and Mach number ``mach``.
 
@@ -598,3 +605,8 @@ def plot_c81(table, path, alpha_range_deg=(-180.0, 180.0)):
         path = path.with_name(path.name + ".png")
     fig.savefig(path, dpi=110)
     return path
+
+
+#: the compiled bilinear lookup (out[0, p] = value at (alpha[p], mach[p])), for callers that
+#: look a table up inside their own compiled code (:meth:`C81Table.kernel_grids`)
+bilinear_kernel = _bilinear

@@ -249,9 +249,20 @@ def _section_evaluation(
         vectors,
         jacobian,
     )
+    loads = kernel_loads(flow, coefficients, scalars, vectors, chord, air)
+    return loads, (jacobian if gradient is not None else None)
+
+
+def kernel_loads(flow, coefficients, scalars, vectors, chord, air: AirData) -> SectionLoads:
+    """The :class:`SectionLoads` of the two kernels' outputs: ``flow`` (n, 6) of
+    ``_flow_kernel``, ``coefficients`` (3, n), ``scalars`` (n, 6) and ``vectors`` (n, 2, 3)
+    of ``_resolve_kernel`` (for callers that run the kernels inside their own compiled
+    code)."""
+    rho, a = air.density, air.speed_of_sound
+    alpha, mach = flow[:, 4], flow[:, 5] / a
     q, lift, drag, moment, normal, chordwise = scalars.T
     half_rho_a2c = 0.5 * rho * a * a * chord
-    loads = SectionLoads(
+    return SectionLoads(
         alpha=alpha,
         mach=mach,
         dynamic_pressure=q,
@@ -268,7 +279,6 @@ def _section_evaluation(
         m2cn=normal / half_rho_a2c,  # M^2 Cn = F_n / (rho a^2 c / 2) (docs/conventions.md)
         m2cm=moment / (half_rho_a2c * chord),  # M^2 Cm = M_qc / (rho a^2 c^2 / 2)
     )
-    return loads, (jacobian if gradient is not None else None)
 
 
 def relative_air_velocity(
@@ -455,6 +465,12 @@ def _resolve_kernel(  # pragma: no cover (numba)
             jacobian[s, 3 * row + 1, 5] += f[0]
             jacobian[s, 3 * row + 2, 3] += f[1]
             jacobian[s, 3 * row + 2, 4] -= f[0]
+
+
+#: the two compiled kernels, for callers that run them inside their own compiled code
+#: (with :func:`kernel_loads` for the result)
+flow_kernel = _flow_kernel
+resolve_kernel = _resolve_kernel
 
 
 def _airfoil_coefficients(airfoil, airfoil_index, alpha, mach):

@@ -164,22 +164,37 @@ class RotorLoading:
             raise ValueError(
                 f"RotorLoading: normal_force has {force.shape[0]} blades, psi has {psi.size}"
             )
-        try:
-            r_bar = np.broadcast_to(np.asarray(self.r_bar, dtype=float), force.shape)
-            dr_bar = np.broadcast_to(np.asarray(self.dr_bar, dtype=float), force.shape)
-        except ValueError as err:
-            raise ValueError(
-                f"RotorLoading: r_bar and dr_bar must broadcast to {force.shape}"
-            ) from err
+        shaped = []
+        for name in ("r_bar", "dr_bar"):
+            value = np.asarray(getattr(self, name), dtype=float)
+            if value.shape != force.shape:
+                try:
+                    value = np.array(np.broadcast_to(value, force.shape))
+                except ValueError as err:
+                    raise ValueError(
+                        f"RotorLoading: r_bar and dr_bar must broadcast to {force.shape}"
+                    ) from err
+            shaped.append(value)
+        r_bar, dr_bar = shaped
         for name, value in (("normal_force", force), ("r_bar", r_bar), ("dr_bar", dr_bar)):
-            if not np.all(np.isfinite(value)):
+            if not np.isfinite(value).all():
                 raise ValueError(f"RotorLoading.{name} must be finite")
-        if np.any(r_bar < 0.0) or np.any(r_bar > 1.0) or np.any(dr_bar < 0.0):
+        if r_bar.min() < 0.0 or r_bar.max() > 1.0 or dr_bar.min() < 0.0:
             raise ValueError("RotorLoading: r_bar must lie in [0, 1] and dr_bar be >= 0")
         object.__setattr__(self, "normal_force", force)
-        object.__setattr__(self, "r_bar", np.array(r_bar))
-        object.__setattr__(self, "dr_bar", np.array(dr_bar))
+        object.__setattr__(self, "r_bar", r_bar)
+        object.__setattr__(self, "dr_bar", dr_bar)
         object.__setattr__(self, "psi", psi)
+
+    @classmethod
+    def unchecked(cls, normal_force, r_bar, dr_bar, psi) -> RotorLoading:
+        """From float arrays already of the right shapes and ranges, without the checks (for
+        callers whose arrays are correct by construction: a rotor's stations once a step)."""
+        loading = object.__new__(cls)
+        names = ("normal_force", "r_bar", "dr_bar", "psi")
+        for name, value in zip(names, (normal_force, r_bar, dr_bar, psi), strict=True):
+            object.__setattr__(loading, name, value)
+        return loading
 
     @classmethod
     def from_blades(cls, normal_force, r_bar, psi, dr_bar=None) -> RotorLoading:
@@ -254,7 +269,16 @@ class RotorLoading:
         return float(np.sum(self.normal_force * self.dr_bar) * flight.radius)
 
     def coefficients(self, flight: Flight) -> tuple[float, float, float]:
-        """(C_T, C_L, C_M): thrust, roll (advancing side down +), pitch (nose up +) (I3)."""
+        """(C_T, C_L, C_M): thrust, roll (advancing side down +), pitch (nose up +) (I3);
+        kept for the last flight asked (a model asks for them at every state derivative)."""
+        memo = self.__dict__.get("_coefficients")
+        if memo is not None and memo[0] is flight:
+            return memo[1]
+        value = self._coefficients_of(flight)
+        object.__setattr__(self, "_coefficients", (flight, value))
+        return value
+
+    def _coefficients_of(self, flight: Flight) -> tuple[float, float, float]:
         load = self.normalized(flight) * self.dr_bar
         c_t = float(np.sum(load)) / math.pi  # C_T = (1/pi) sum_q int L_q dr_bar
         moment_arm = load * self.r_bar

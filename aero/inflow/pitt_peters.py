@@ -69,6 +69,24 @@ def gain_matrix(x_skew: float) -> np.ndarray:
     )
 
 
+_APPARENT_MASS_DIAGONAL = np.diag(APPARENT_MASS).copy()
+
+
+def solve_gain(x_skew: float, lam: np.ndarray) -> np.ndarray:
+    """L(X)^-1 lambda in closed form: L couples (0, c) only, and its (s, s) entry stands
+    alone (the 3 x 3 solve, a hundred times a revolution, cost more than the model)."""
+    a = SKEW_COUPLING * x_skew
+    d = 2.0 * (1.0 - x_skew**2)
+    det = 0.5 * d + a * a  # of [[1/2, -a], [a, d]]
+    return np.array(
+        [
+            (d * lam[0] + a * lam[2]) / det,
+            lam[1] / (2.0 * (1.0 + x_skew**2)),
+            (0.5 * lam[2] - a * lam[0]) / det,
+        ]
+    )
+
+
 @dataclass(frozen=True)
 class PittPeters:
     """Pitt-Peters 3-state inflow, skew chi limited to [0, 90 deg] (X <= 1)."""
@@ -110,10 +128,10 @@ class PittPeters:
     ) -> np.ndarray:
         lam = np.asarray(states, dtype=float).reshape(3)
         f = self.forcing(loading, flight)
-        gain = self.gain_matrix(flight, lam[0])
-        mass_flow = self.mass_flow_matrix(flight, lam[0], f[0])
+        x_skew = self.skew_parameter(flight.wake_skew_angle(lam[0]))
+        v_t, v = mass_flow_parameters(flight, lam[0], f[0])
         # M dlambda/d(Omega t) = f - V L^-1 lambda  (Peters & HaQuang 1988; (I10))
-        rate = np.linalg.solve(APPARENT_MASS, f - mass_flow @ np.linalg.solve(gain, lam))
+        rate = (f - np.array([v_t, v, v]) * solve_gain(x_skew, lam)) / _APPARENT_MASS_DIAGONAL
         return flight.omega * rate
 
     def steady_states(self, loading: RotorLoading, flight: Flight) -> np.ndarray:

@@ -24,7 +24,6 @@ first order in the step (HART II BL theta0 3.603 deg at 5 deg steps against 3.77
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 
 import numpy as np
@@ -84,14 +83,25 @@ class RotorInflow:
 
     def loading(self, airloads: Sequence[BladeAirloads]) -> RotorLoading:
         """The blades' normal loads (one :class:`BladeAirloads` per blade) as a disk loading."""
-        normal, r_bar, dr_bar, psi = [], [], [], []
-        for blade in airloads:
-            r, p = self.disk_coordinates(blade.kinematics.position)
-            normal.append(blade.loads.force @ self.axes[:, 2])
-            r_bar.append(r)
-            dr_bar.append(blade.blade.stations.width / self.flight.radius)
-            psi.append(math.atan2(float(np.mean(np.sin(p))), float(np.mean(np.cos(p)))))
-        return RotorLoading(np.array(normal), np.array(r_bar), np.array(dr_bar), np.array(psi))
+        return self.stacked_loading(
+            np.stack([blade.kinematics.position for blade in airloads]),
+            np.stack([blade.loads.force for blade in airloads]),
+            np.stack([blade.blade.stations.width for blade in airloads]),
+        )
+
+    def stacked_loading(self, position, force, width) -> RotorLoading:
+        """The disk loading of all blades' stations at once: positions and section forces
+        per span (N_b, n_s, 3), strip widths (N_b, n_s); a blade's azimuth is the circular
+        mean of its stations'."""
+        nb, ns = width.shape
+        r_bar, psi = self.disk_coordinates(position.reshape(nb * ns, 3))
+        psi = psi.reshape(nb, ns)
+        mean = np.arctan2(np.sin(psi).mean(axis=1), np.cos(psi).mean(axis=1))
+        normal = force @ self.axes[:, 2]
+        if not np.isfinite(normal).all():
+            raise ValueError("RotorLoading.normal_force must be finite (the blades' loads)")
+        dr_bar = np.ascontiguousarray(width / self.flight.radius, dtype=float)
+        return RotorLoading.unchecked(normal, r_bar.reshape(nb, ns), dr_bar, mean)
 
     def settle(self, airloads: Sequence[BladeAirloads], time: float = 0.0) -> None:
         """States at their steady values under the blades' loads, at ``time``."""
@@ -104,7 +114,10 @@ class RotorInflow:
         """One trapezoidal (Heun) step of the inflow equations (module text;
         docs/theory/coupling.md (CP-6)); ``airloads``
         are the blades' loads at the end of the step (the converged structural step)."""
-        end = self.loading(airloads)
+        self.advance_loading(self.loading(airloads), dt)
+
+    def advance_loading(self, end: RotorLoading, dt: float) -> None:
+        """:meth:`advance` with the disk loading at the end of the step given."""
         start = self.previous_loading or end
         f0 = self.rate
         if f0 is None or self.previous_loading is None:

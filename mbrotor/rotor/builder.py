@@ -54,6 +54,7 @@ from mbrotor.aeroelastic.wake_inflow import WakeInflow
 from mbrotor.model.section_table import section_from_values
 from mbrotor.model.system import Model
 from mbrotor.rotor.description import SHAFT_AXIS, FlightCondition, FreeSpeed, RotorDesign
+from mbrotor.rotor.hinged_rotor import HingedRotor
 from mbrotor.rotor.hubs import blade_axes
 from mbrotor.rotor.trim import CoupledRotor
 from mbrotor.solvers.integrate import DynamicOptions, DynamicState, initial_conditions
@@ -132,6 +133,16 @@ class Rotor:
             ground=self.ground,
             clock=self.clock,
         )
+        if self.flight.gusts:
+            plant.free_stream = FreeStream(tuple(self.free_stream), self.flight.gusts)
+        return plant
+
+    def hinged_plant(self, steps_per_revolution: int) -> HingedRotor:
+        """The same rotor with its rigid blades in hinge coordinates
+        (:class:`mbrotor.rotor.hinged_rotor.HingedRotor`: an articulated hub with rigid pitch
+        and rigid blades), sharing this rotor's inflow and control input, with the flight
+        condition's gusts; the inflow is settled anew."""
+        plant = HingedRotor(self, steps_per_revolution)
         if self.flight.gusts:
             plant.free_stream = FreeStream(tuple(self.free_stream), self.flight.gusts)
         return plant

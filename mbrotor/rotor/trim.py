@@ -64,6 +64,18 @@ def revolution_mean(values, steps) -> np.ndarray:
     return np.average(np.asarray(values, float), axis=0, weights=np.asarray(steps, float))
 
 
+def apply_free_stream(inflow, free_stream: FreeStream | None, time: float) -> None:
+    """The free stream (None: the inflow's own, steady) of the step ending at ``time`` handed
+    to the inflow: its air velocity and the flight condition of its mass-flow parameters
+    (gusts.py)."""
+    if free_stream is None:
+        return
+    v = free_stream.at(time)
+    f = inflow.flight
+    inflow.free_stream = v
+    inflow.flight = CrosswindFlight.from_free_stream(f.omega, f.radius, f.rho, v)
+
+
 @dataclass(frozen=True)
 class RealTime:
     """Real-time ratio of a march: wall time of a step over the simulated time of the step,
@@ -168,14 +180,7 @@ class CoupledRotor:
         return speed
 
     def _apply_free_stream(self, time: float) -> None:
-        """The free stream of the step ending at ``time`` handed to the inflow: its air
-        velocity and the flight condition of its mass-flow parameters (gusts.py)."""
-        if self.free_stream is None:
-            return
-        v = self.free_stream.at(time)
-        f = self.inflow.flight
-        self.inflow.free_stream = v
-        self.inflow.flight = CrosswindFlight.from_free_stream(f.omega, f.radius, f.rho, v)
+        apply_free_stream(self.inflow, self.free_stream, time)
 
     @property
     def real_time(self) -> RealTime | None:

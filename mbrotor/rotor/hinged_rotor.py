@@ -1,0 +1,490 @@
+"""A rotor of rigid articulated blades in hinge coordinates: the fast flight-mechanics plant.
+
+:class:`HingedRotor` marches the exact hinged rigid-blade equations
+(:mod:`elements.hinged_blade`, two hinge angles per blade) with strip aerodynamics in one
+compiled RK4 step (:mod:`mbrotor.aeroelastic.hinged_strip`), coupled once per step to the
+same inflow object the beam model uses (a finite-state model, or a wake adapter). It is made
+from a :class:`mbrotor.rotor.builder.Rotor` (the one builder's rotor, whose multibody model it
+leaves untouched) by :meth:`Rotor.hinged_plant`, for a rotor whose hub is articulated with a
+rigid (driven) pitch bearing and whose blades are rigid (:class:`RigidBlade`): the same
+design as the stiff-beam rigid blade, a few hundred times fewer unknowns.
+
+It offers what :func:`mbrotor.rotor.trim.trim` and a fixed-control march ask of a plant
+(:class:`mbrotor.rotor.trim.CoupledRotor`'s ``revolution``, ``controls``, ``change_controls``,
+``snapshot``, ``restore``, ``free_stream`` (gusts), ``step_observer``, ``real_time``), and the
+hinge angles of every step (``state.y``). Not offered: unsteady sections, a free rotor
+speed, a control-system pitch spring, several airfoils along the blade (each a clear error
+at construction); the recorded revolution of the command shell (``mbrotor trim``), which
+reads the beam model.
+
+Pitch (docs/theory/hinged_blade.md (HB-10)): theta(psi_k) of the controls at each stage
+time, its rate Omega dtheta/dpsi plus the change of the controls over the step (a ramp), its
+acceleration Omega^2 d^2theta/dpsi^2.
+"""
+
+from __future__ import annotations
+
+import math
+import time as _time
+from dataclasses import dataclass, replace
+
+import numpy as np
+from numpy.polynomial.legendre import leggauss
+
+from aero.c81 import C81Table
+from aero.sections import kernel_loads
+from elements.hinged_blade import HingedBlade, body_mass
+from mbrotor.aeroelastic.controls import Controls
+from mbrotor.aeroelastic.gusts import FreeStream
+from mbrotor.aeroelastic.hinged_strip import (
+    evaluate,
+    predicted_positions,
+    rk4_step,
+    stage_pitch,
+)
+from mbrotor.aeroelastic.hub_loads import HubLoads
+from mbrotor.aeroelastic.stations import StationKinematics
+from mbrotor.aeroelastic.strip import BladeAirloads, SectionGeometry
+from mbrotor.model.section_table import section_from_values
+from mbrotor.rotor.description import FreeSpeed, RigidBlade
+from mbrotor.rotor.hubs import ArticulatedHub, blade_axes
+from mbrotor.rotor.trim import RealTime, Revolution, apply_free_stream
+from mbrotor.solvers.integrate import DynamicsError
+
+#: Gauss points per interval of the section table in the blade's mass integral (HB-8)
+MASS_GAUSS_POINTS = 6
+
+
+@dataclass(frozen=True)
+class StripWidths:
+    """What the inflow and wake adapters read of a blade's stations: widths, arclengths."""
+
+    width: np.ndarray
+    arclength: np.ndarray
+
+
+@dataclass(frozen=True)
+class HingedStrip:
+    """One blade's lifting line as the inflow adapters see it (``blade`` of a
+    :class:`BladeAirloads`): its stations, section geometry and air."""
+
+    stations: StripWidths
+    geometry: SectionGeometry
+    air: object
+
+
+@dataclass
+class HingedState:
+    """The plant between two steps: time, y (N_b, 4) = (q_1, q_2, qdot_1, qdot_2) per blade
+    (hinge order of the hub), its rate, the air velocity at the stations now (N_b n_s, 3)."""
+
+    time: float
+    y: np.ndarray
+    rate: np.ndarray
+    air: np.ndarray
+
+
+class HingedRotor:
+    """Rigid articulated blades in hinge coordinates with strip aerodynamics and an inflow
+    (module text); marched per revolution like :class:`mbrotor.rotor.trim.CoupledRotor`."""
+
+    def __init__(self, rotor, steps_per_revolution: int):
+        d = rotor.design
+        _check_design(d)
+        self.design, self.inflow, self.input = d, rotor.inflow, rotor.controls
+        self.speed, self.steps = d.speed, int(steps_per_revolution)
+        self.hinges = [kind for kind, _ in d.hub._hinges()]  # hinge order, e.g. flap, lag
+        self.blades = [hinged_blade(d, k) for k in range(d.n_blades)]
+        self.offsets = 2.0 * math.pi * np.arange(d.n_blades) / d.n_blades
+        self._stations(rotor)
+        table = d.hub.lag_damper_table
+        damped = self.hinges.index("lag") if table is not None else -1
+        rates = np.zeros(0) if table is None else np.ascontiguousarray(table.rate, float)
+        torques = np.zeros(0) if table is None else np.ascontiguousarray(table.torque, float)
+        self._blade_data = (
+            np.stack([b.points for b in self.blades]),
+            np.stack([b.axes for b in self.blades]),
+            np.stack([b.mass for b in self.blades]),
+            np.stack([b.spring for b in self.blades]),
+            np.stack([b.damping for b in self.blades]),
+            damped,
+            rates,
+            torques,
+        )
+        air = rotor.flight.air
+        self.air = air
+        aero = d.aero
+        self._air_data = (
+            air.density,
+            air.speed_of_sound,
+            bool(aero.yawed_drag),
+            bool(aero.noncirculatory_pitch_rate),
+        )
+        self._c81 = aero.airfoils[0][1].kernel_grids()
+        n = d.n_blades * self.n_stations
+        self._out = (
+            np.empty((n, 3)),
+            np.empty((n, 3, 3)),
+            np.empty((n, 3)),
+            np.empty((n, 3)),
+            np.empty((n, 6)),
+            np.empty((3, n)),
+            np.empty((n, 6)),
+            np.empty((n, 2, 3)),
+        )
+        self._hub = np.zeros(6)
+        self._predicted = np.empty((n, 3))
+        self.free_stream: FreeStream | None = None
+        self.last: Revolution | None = None
+        self.revolutions = 0
+        self.observer = None
+        self.step_observer = None  # step_observer(plant, state, hub loads, blade airloads)
+        self.step_wall: list[float] = []
+        self.step_simulated: list[float] = []
+        self.clock = None  # the prescribed speed: no free shaft's clock
+        self.state = self._start()
+
+    # -- geometry -------------------------------------------------------------------------
+    def _stations(self, rotor) -> None:
+        """The stations of the beam model's strips (the same arclengths, widths, chord and
+        offset), with their reference positions and section frames at t = 0."""
+        d = self.design
+        strips = [blade.stations for blade in rotor.blades]
+        self.n_stations = len(strips[0])
+        radius = d.blade_start + strips[0].arclength
+        ref_x, ref_e = [], []
+        for k in range(d.n_blades):
+            span = _span(d, k)
+            ref_x.append(radius[:, None] * span)
+            ref_e.append(_section_frames(d, span, radius))
+        geometry = rotor.blades[0].geometry
+        stack = d.n_blades
+        self._station_data = (
+            np.ascontiguousarray(ref_x),
+            np.ascontiguousarray(ref_e),
+            np.tile(strips[0].width, stack),
+            np.tile(np.asarray(geometry.chord, float), stack),
+            np.tile(np.asarray(geometry.offset, float), stack),
+        )
+        self.strips = [
+            HingedStrip(StripWidths(s.width, s.arclength), b.geometry, rotor.flight.air)
+            for s, b in zip(strips, rotor.blades, strict=True)
+        ]
+
+    # -- the trim's interface ---------------------------------------------------------------
+    @property
+    def controls(self) -> Controls:
+        return self.input.controls
+
+    @controls.setter
+    def controls(self, value: Controls) -> None:
+        self.input.controls = value
+
+    def change_controls(self, value: Controls, revolutions: float = 0.0) -> None:
+        """New controls, ramped in over ``revolutions`` from now (0: at once)."""
+        period = 2.0 * math.pi / self.speed
+        self.input.ramp_to(value, self.state.time, revolutions * period)
+
+    def rotor_speed(self, step=None) -> float:
+        return self.speed
+
+    @property
+    def real_time(self) -> RealTime | None:
+        return RealTime.of(self.step_wall, self.step_simulated)
+
+    def snapshot(self):
+        s = self.state
+        copy = HingedState(s.time, s.y.copy(), s.rate.copy(), s.air.copy())
+        return copy, self.inflow.snapshot(), self.controls
+
+    def restore(self, snap) -> None:
+        state, inflow, self.controls = snap
+        self.state = HingedState(state.time, state.y.copy(), state.rate.copy(), state.air.copy())
+        self.inflow.restore(inflow)
+        self._predict()
+
+    # -- marching -------------------------------------------------------------------------
+    def _pitch(self, times, h: float) -> np.ndarray:
+        """(len(times), N_b, 3): theta, thetadot, thetaddot of every blade (module text; the
+        controls' change from the first time to the last over ``h`` is their rate)."""
+        controls = [self.input.at(t) for t in times]
+        orders = sorted({1} | {n for c in controls for n in c.harmonics})
+        coefficients = np.array([_coefficients(c, orders) for c in controls])
+        change = (coefficients[-1] - coefficients[0]) / h if h > 0.0 else 0.0 * coefficients[0]
+        out = np.empty((len(times), self.design.n_blades, 3))
+        stage_pitch(
+            np.array(times, float),
+            self.speed,
+            self.offsets,
+            np.array(orders, float),
+            coefficients,
+            change,
+            out,
+        )
+        return out
+
+    def _evaluate(self, t: float, y: np.ndarray, air: np.ndarray) -> np.ndarray:
+        rate = np.empty_like(y)
+        pitch = self._pitch([t], 0.0)[0]
+        evaluate(
+            self.speed * t,
+            self.speed,
+            y,
+            pitch,
+            air,
+            self._blade_data,
+            self._station_data,
+            self._air_data,
+            self._c81,
+            self._out,
+            rate,
+            self._hub,
+        )
+        return rate
+
+    def _predict(self) -> None:
+        """Station positions one step on (for the air velocity at the step's end)."""
+        s = self.state
+        h = 2.0 * math.pi / self.speed / self.steps
+        pitch = np.zeros((self.design.n_blades, 3))  # the stations lie on the pitch axis
+        predicted_positions(
+            self.speed * (s.time + h),
+            self.speed,
+            s.y,
+            s.rate,
+            h,
+            pitch,
+            self._blade_data,
+            self._station_data,
+            self._predicted,
+        )
+
+    def _start(self) -> HingedState:
+        """Hinges at rest at zero (the blade's centrifugal equilibrium without flap spring
+        preload), the inflow settled under the blades' loads there."""
+        y = np.zeros((self.design.n_blades, 4))
+        positions = self._evaluate_positions(0.0, y)
+        air = self.inflow.air_velocity(positions, 0.0)
+        self._evaluate(0.0, y, air)
+        self.inflow.settle(self.airloads())  # every inflow object settles on the airloads
+        air = self.inflow.air_velocity(positions, 0.0)
+        rate = self._evaluate(0.0, y, air)
+        self.state = HingedState(0.0, y, rate, air)
+        self._predict()
+        return self.state
+
+    def _evaluate_positions(self, t: float, y: np.ndarray) -> np.ndarray:
+        rate, out = np.zeros_like(y), np.empty_like(self._predicted)
+        pitch = np.zeros((self.design.n_blades, 3))  # the stations lie on the pitch axis
+        predicted_positions(
+            self.speed * t,
+            self.speed,
+            y,
+            rate,
+            0.0,
+            pitch,
+            self._blade_data,
+            self._station_data,
+            out,
+        )
+        return out
+
+    def airloads(self) -> list[BladeAirloads]:
+        """The blades' section loads at the last evaluation (the state now)."""
+        position, frame, velocity, omega, flow, coefficients, scalars, vectors = self._out
+        ns = self.n_stations
+        chord = self._station_data[3]
+        loads = kernel_loads(flow, coefficients, scalars, vectors, chord, self.air)
+        out = []
+        for b, strip in enumerate(self.strips):
+            rows = slice(b * ns, (b + 1) * ns)
+            kin = StationKinematics(position[rows], frame[rows], velocity[rows], omega[rows])
+            fields = {k: v[rows] for k, v in vars(loads).items()}
+            out.append(BladeAirloads(strip, kin, replace(loads, **fields)))
+        return out
+
+    def _loading(self):
+        """The disk loading of the last evaluation (:meth:`RotorInflow.stacked_loading`)."""
+        nb, ns = self.design.n_blades, self.n_stations
+        position, vectors = self._out[0], self._out[7]
+        return self.inflow.stacked_loading(
+            position.reshape(nb, ns, 3),
+            vectors[:, 0].reshape(nb, ns, 3),
+            self._station_data[2].reshape(nb, ns),
+        )
+
+    def hub_loads(self) -> HubLoads:
+        """The loads on the hub at the last evaluation (HART II signs, as
+        :func:`mbrotor.aeroelastic.hub_loads.hub_loads`)."""
+        f, m = self._hub[:3].copy(), self._hub[3:].copy()
+        torque = -float(m[2])
+        return HubLoads(
+            float(f[2]),
+            float(f[0]),
+            float(f[1]),
+            -float(m[0]),
+            float(m[1]),
+            torque,
+            torque * self.speed,
+            f,
+            m,
+        )
+
+    def step(self, h: float) -> None:
+        """One RK4 step of length ``h`` with the inflow advanced after it (module text)."""
+        s = self.state
+        t_end = s.time + h
+        apply_free_stream(self.inflow, self.free_stream, t_end)
+        air_end = self.inflow.air_velocity(self._predicted, t_end)
+        pitch = self._pitch([s.time, s.time + 0.5 * h, t_end], h)
+        rate = s.rate.copy()
+        y = rk4_step(
+            s.time,
+            h,
+            self.speed,
+            s.y,
+            rate,
+            pitch,
+            s.air,
+            air_end,
+            self._blade_data,
+            self._station_data,
+            self._air_data,
+            self._c81,
+            self._out,
+            self._hub,
+            self._predicted,
+        )
+        if not np.all(np.isfinite(y)):
+            raise DynamicsError(
+                f"the hinged rotor diverged in the step to t = {t_end:.6g} s (hinge angles "
+                "not finite)"
+            )
+        self.state = HingedState(t_end, y, rate, air_end)
+
+    def revolution(self) -> np.ndarray:
+        """March one revolution; the mean (thrust, rolling, pitching moment) over it."""
+        h = 2.0 * math.pi / self.speed / self.steps
+        record = Revolution()
+        tick = _time.perf_counter()
+        for _ in range(self.steps):
+            self.step(h)
+            airloads = None
+            if hasattr(self.inflow, "advance_loading"):  # a finite-state model: the disk loading
+                self.inflow.advance_loading(self._loading(), h)
+            else:  # a wake reads the lifting lines
+                airloads = self.airloads()
+                self.inflow.advance(airloads, h)
+            loads = self.hub_loads()
+            record.time.append(self.state.time)
+            record.steps.append(h)
+            record.loads.append((loads.thrust, loads.roll_moment, loads.pitch_moment))
+            if self.step_observer is not None:
+                airloads = self.airloads() if airloads is None else airloads
+                self.step_observer(self, self.state, loads, airloads)
+            now = _time.perf_counter()
+            self.step_wall.append(now - tick)
+            self.step_simulated.append(h)
+            tick = now
+        self.last = record
+        self.revolutions += 1
+        mean = record.mean()
+        if self.observer is not None:
+            self.observer(self, mean)
+        return mean
+
+    def hinge_angles(self, kind: str) -> np.ndarray:
+        """(N_b,) the hinge angles of ``kind`` ("flap", "lag") now (rad)."""
+        return self.state.y[:, self.hinges.index(kind)].copy()
+
+
+def _check_design(d) -> None:
+    hub = d.hub
+    if not isinstance(hub, ArticulatedHub):
+        raise ValueError("hinge coordinates need an articulated hub ([rotor] hub = 'articulated')")
+    if hub.pitch_stiffness is not None:
+        raise ValueError(
+            "hinge coordinates drive the pitch rigidly: leave out [hub] pitch_stiffness"
+        )
+    if not isinstance(d.blade, RigidBlade):
+        raise ValueError("hinge coordinates need rigid blades ([blade] model = 'rigid')")
+    if isinstance(d.shaft, FreeSpeed):
+        raise ValueError("hinge coordinates need a prescribed rotor speed")
+    if d.aero.unsteady is not None:
+        raise ValueError("hinge coordinates take quasi-steady sections (no [aero] unsteady)")
+    if len(d.aero.airfoils) != 1 or not isinstance(d.aero.airfoils[0][1], C81Table):
+        raise ValueError("hinge coordinates take one C-81 airfoil table for the whole blade")
+
+
+def _span(d, k: int) -> np.ndarray:
+    psi = 2.0 * math.pi * k / d.n_blades
+    cb, sb = math.cos(d.hub.precone), math.sin(d.hub.precone)
+    return np.array([cb * math.cos(psi), cb * math.sin(psi), sb])
+
+
+def _twist(d, radius: np.ndarray) -> np.ndarray:
+    """The blade's built-in twist at radii (rad): its table's column plus the linear twist,
+    as the builder sets the beam's reference frames."""
+    blade = d.blade
+    table = blade.sections
+    return table.at(radius - d.blade_start)["twist"] + blade.twist * (
+        radius / d.radius - blade.twist_zero
+    )
+
+
+def _section_frames(d, span: np.ndarray, radius: np.ndarray) -> np.ndarray:
+    """(n, 3, 3) reference section frames (columns e1 e2 e3) at radii on a span (the
+    builder's: e2 toward the leading edge, twist turning 2 toward 3)."""
+    lead, normal = blade_axes(span)
+    out = np.empty((radius.size, 3, 3))
+    for i, tw in enumerate(_twist(d, radius)):
+        e2 = math.cos(tw) * lead + math.sin(tw) * normal
+        out[i] = np.column_stack([span, e2, np.cross(span, e2)])
+    return out
+
+
+def hinged_blade(d, k: int) -> HingedBlade:
+    """Blade ``k``'s chain and mass (docs/theory/hinged_blade.md (HB-8)): the hinges of the
+    hub in its order, at their radii on the span, axes of
+    :meth:`ArticulatedHub.hinge_axes`; the pitch bearing at the blade root about the span; the
+    mass of the blade's section table from its root to the tip by Gauss quadrature."""
+    hub = d.hub
+    span = _span(d, k)
+    axes = hub.hinge_axes(span)
+    chain = hub._hinges()
+    points = [radius * span for _, radius in chain] + [d.blade_start * span]
+    spring = [hub._hinge_law(kind)[0] for kind, _ in chain]
+    damping = [hub._hinge_law(kind)[1] for kind, _ in chain]
+    length = d.radius - d.blade_start
+    table = d.blade.sections_for(length, d.speed)  # full columns: a Section needs them
+    edges = np.unique(np.concatenate([[0.0, length], table.s[(table.s > 0) & (table.s < length)]]))
+    x, w = leggauss(MASS_GAUSS_POINTS)
+    cells = list(zip(edges[:-1], edges[1:], strict=True))
+    s = np.concatenate([0.5 * (b - a) * x + 0.5 * (a + b) for a, b in cells])
+    weights = np.concatenate([0.5 * (b - a) * w for a, b in cells])
+    props = table.at(s)
+    sections = np.stack(
+        [
+            section_from_values({c: float(v[i]) for c, v in props.items()}).mass
+            for i in range(s.size)
+        ]
+    )
+    radius = d.blade_start + s
+    mass = body_mass(
+        radius[:, None] * span, _section_frames(d, span, radius), sections, weights, points[-1]
+    )
+    return HingedBlade(
+        np.array(points),
+        np.array([axes[kind] for kind, _ in chain] + [span]),
+        mass,
+        np.array(spring),
+        np.array(damping),
+    )
+
+
+def _coefficients(c: Controls, orders) -> np.ndarray:
+    """[theta0, theta_nc, theta_ns for n in orders] of controls ``c``."""
+    out = [c.theta0]
+    for n in orders:
+        out += [c.theta1c, c.theta1s] if n == 1 else list(c.harmonics.get(n, (0.0, 0.0)))
+    return np.array(out, float)
