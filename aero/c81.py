@@ -117,13 +117,6 @@ class C81Table:
         mach, alpha = getattr(self, f"mach_{name}"), getattr(self, f"alpha_{name}_deg")
         return mach, alpha, getattr(self, name)
 
-    def kernel_grids(self) -> tuple[np.ndarray, ...]:
-        """(alpha_rad, mach, values) of cl, cd and cm in turn (nine arrays), the arguments of
-        :func:`bilinear_kernel` for callers that look the table up in compiled code."""
-        return tuple(
-            a for k, n in enumerate(_COEFFICIENTS) for a in (self._alpha_rad[k], *self.grid(n)[::2])
-        )
-
     def coefficients(self, alpha, mach):
         """(cl, cd, cm) at angle of attack ``alpha`` [rad] and Mach number ``mach``.
 
@@ -143,7 +136,7 @@ class C81Table:
         v = np.empty((3, 3 if slopes else 1, a.size))  # [coefficient, value/slopes, point]
         for k, name in enumerate(_COEFFICIENTS):
             grid = self._alpha_rad[k], getattr(self, f"mach_{name}"), getattr(self, name)
-            _bilinear(*grid, a, m, v[k])
+            bilinear_lookup(*grid, a, m, v[k])
         return tuple(tuple(_shaped(v[k, r], shape) for k in range(3)) for r in range(v.shape[1]))
 
     def alpha_from_cl(self, cl, mach):
@@ -245,7 +238,7 @@ def _alpha_segment(grid, a):
 
 
 @njit(types.void(_IN1, _IN1, _IN2, _IN1, _IN1, types.float64[:, ::1]), cache=True)
-def _bilinear(alpha_grid, mach_grid, values, alpha, mach, out):
+def bilinear_lookup(alpha_grid, mach_grid, values, alpha, mach, out):
     """out[0, p] = bilinear table value at (alpha[p] rad, mach[p]); with 3 rows of ``out``
     also its d/d alpha and d/d Mach on the evaluated cell (SJ-7; the alpha cell across the
     gap from the last angle to the first is 2 pi - span wide), 0 where Mach is clamped."""
@@ -605,8 +598,3 @@ def plot_c81(table, path, alpha_range_deg=(-180.0, 180.0)):
         path = path.with_name(path.name + ".png")
     fig.savefig(path, dpi=110)
     return path
-
-
-#: the compiled bilinear lookup (out[0, p] = value at (alpha[p], mach[p])), for callers that
-#: look a table up inside their own compiled code (:meth:`C81Table.kernel_grids`)
-bilinear_kernel = _bilinear

@@ -32,6 +32,7 @@ def test_the_uh60_case_reads_as_documented():
     assert blade.sections.values["m"][0] * (8.2 - 0.37) == pytest.approx(128.0)
     assert case.design.speed * 60.0 / (2.0 * math.pi) == pytest.approx(258.0, rel=1e-5)
     assert case.targets.thrust == 60710.0
+    assert blade.formulation == "hinge-coordinates"
 
 
 MISTAKES = [
@@ -52,6 +53,31 @@ MISTAKES = [
     ),
     ({"mass = 128.0": ""}, "blade", "mass"),
     ({'model = "rigid"': 'model = "elastic"'}, "blade.mass", "rigid"),
+    (
+        {'model = "rigid"': 'model = "elastic"', "mass = 128.0": 'sections = "x.csv"'},
+        "blade.formulation",
+        "rigid",
+    ),
+    (
+        {'formulation = "hinge-coordinates"': 'formulation = "lumped"'},
+        "blade.formulation",
+        "hinge-coordinates",
+    ),
+    (
+        {"lag_damper = 27116.0": "lag_damper = 27116.0\npitch_stiffness = 1e5"},
+        "hub.pitch_stiffness",
+        "hinge coordinates",
+    ),
+    (
+        {"stations = 20": 'stations = 20\nunsteady = "leishman-beddoes"'},
+        "aero.unsteady",
+        "quasi-steady",
+    ),
+    (
+        {'hub = "articulated"': 'hub = "articulated"\nshaft = "free"\ndrive_inertia = 2000.0'},
+        "rotor.shaft",
+        "prescribed rotor speed",
+    ),
 ]
 
 
@@ -139,20 +165,23 @@ def test_a_bad_damper_table_names_its_line(tmp_path, rows, line, words):
     assert info.value.line == line and words in str(info.value) and "damper.csv" in str(info.value)
 
 
+BEAM = {'formulation = "hinge-coordinates"': 'formulation = "stiff-beam"'}
+
+
 def test_unsteady_sections_are_selectable_and_exclusive():
     case = parse_rotor_case(
-        text(**{"stations = 20": 'stations = 20\nunsteady = "leishman-beddoes"'}), HOVER
+        text(**{"stations = 20": 'stations = 20\nunsteady = "leishman-beddoes"'} | BEAM), HOVER
     )
     assert case.design.aero.unsteady is not None
     both = 'stations = 20\nunsteady = "leishman-beddoes"\nnoncirculatory_pitch_rate = true'
     with pytest.raises(CaseError, match="use one"):
-        parse_rotor_case(text(**{"stations = 20": both}), HOVER)
+        parse_rotor_case(text(**{"stations = 20": both} | BEAM), HOVER)
 
 
 def test_a_free_shaft_from_the_case_file():
     edit = 'hub = "articulated"\nshaft = "free"\ndrive_inertia = 2000.0\nshaft_torque = 0.0'
     edit += "\ngovernor_kp = 5e4"
-    shaft = parse_rotor_case(text(**{'hub = "articulated"': edit}), HOVER).design.shaft
+    shaft = parse_rotor_case(text(**{'hub = "articulated"': edit} | BEAM), HOVER).design.shaft
     assert (shaft.inertia, shaft.torque, shaft.governor.proportional) == (2000.0, 0.0, 5e4)
 
 

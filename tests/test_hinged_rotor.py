@@ -21,6 +21,7 @@ from aero.airfoil import LinearAirfoil
 from mbrotor.aeroelastic.gusts import FreeStream, Gust
 from mbrotor.rotor.builder import build_rotor
 from mbrotor.rotor.description import FreeSpeed, LeishmanBeddoes
+from mbrotor.rotor.hinged_rotor import HingedRotor
 from mbrotor.rotor.hubs import HingelessHub
 from mbrotor.rotor.trim import trim
 from validation.uh60.rotor import Condition, case_for
@@ -28,8 +29,11 @@ from validation.uh60.rotor import Condition, case_for
 CONTROLS_DEG = (6.0, 1.0, -2.0)
 
 
-def uh60(speed: float):
-    case = case_for(Condition(theta0_deg=6.0, trim=False, model="pitt_peters", speed=speed))
+def uh60(speed: float, formulation: str = "hinge-coordinates"):
+    condition = Condition(
+        theta0_deg=6.0, trim=False, model="pitt_peters", speed=speed, formulation=formulation
+    )
+    case = case_for(condition)
     rotor = build_rotor(case.design, case.flight, case.inflow, case.controls)
     rotor.controls.controls = rotor.controls.controls.with_vector(np.radians(CONTROLS_DEG))
     return case, rotor
@@ -68,11 +72,12 @@ def last_revolution(plant, flap, lag, revolutions: int = 8):
 @pytest.mark.parametrize("speed", [0.0, 30.0])
 def test_hinge_coordinates_agree_with_the_stiff_beam_blades(speed):
     case, rotor = uh60(speed)
-    hinged = rotor.hinged_plant(36)
+    hinged = rotor.plant(36)
+    assert isinstance(hinged, HingedRotor)  # the case's formulation
     got = last_revolution(
         hinged, lambda p, s: p.hinge_angles("flap")[0], lambda p, s: p.hinge_angles("lag")[0]
     )
-    case, rotor = uh60(speed)
+    case, rotor = uh60(speed, "stiff-beam")
     beam = rotor.plant(72, case.analysis.options)
     flap, lag = rotor.joints_of("flap")[0], rotor.joints_of("lag")[0]
     want = last_revolution(
@@ -94,11 +99,9 @@ def test_a_gust_reaches_the_blades_as_in_the_beam_model():
     """A vertical 1 - cos gust through the disk (air moving down: less thrust) starting after
     one revolution; the thrust histories of the two formulations over the next revolution."""
     histories = []
-    for kind in ("hinged", "beam"):
-        case, rotor = uh60(0.0)
-        plant = (
-            rotor.hinged_plant(36) if kind == "hinged" else rotor.plant(72, case.analysis.options)
-        )
+    for formulation, steps in (("hinge-coordinates", 36), ("stiff-beam", 72)):
+        case, rotor = uh60(0.0, formulation)
+        plant = rotor.plant(steps, case.analysis.options)
         plant.revolution()
         gust = Gust("one-minus-cosine", plant.state.time, 0.2, (0.0, 0.0, -3.0))
         plant.free_stream = FreeStream(tuple(rotor.free_stream), (gust,))
@@ -109,6 +112,7 @@ def test_a_gust_reaches_the_blades_as_in_the_beam_model():
         plant.revolution()
         histories.append(np.array(rows))
     hinged, beam = histories
+    assert len(hinged) == 36 and len(beam) == 72  # the two formulations, not one twice
     thrust_beam = np.interp(hinged[:, 0], beam[:, 0], beam[:, 1])
     drop = thrust_beam[0] - thrust_beam.min()
     assert drop > 0.1 * thrust_beam[0]  # the gust matters

@@ -14,7 +14,7 @@ with their aerodynamic damping, are evaluated at every stage.
 Stations: reference positions X_s and section frames E_s (columns e1 e2 e3) of every blade
 at t = 0; on the moving body x_s = O + R (X_s - p_3), frame R E_s, velocity
 v_O + omega x (x_s - O), angular velocity omega. The airfoil is one C-81 table for all
-stations (:meth:`aero.c81.C81Table.kernel_grids`).
+stations (its grids as :func:`aero.c81.bilinear_lookup` takes them).
 """
 
 from __future__ import annotations
@@ -24,7 +24,7 @@ import math
 import numpy as np
 from numba import njit
 
-from aero.c81 import bilinear_kernel
+from aero.c81 import bilinear_lookup
 from aero.sections import flow_kernel, resolve_kernel
 from elements.hinged_blade import (
     chain_kinematics,
@@ -116,11 +116,11 @@ def evaluate(
     for k in range(n):
         mach[k], alpha[k] = flow[k, 5] / sound, flow[k, 4]
     row = np.empty((1, n))  # tuple items need constant indices: one call each
-    bilinear_kernel(c81[0], c81[1], c81[2], alpha, mach, row)
+    bilinear_lookup(c81[0], c81[1], c81[2], alpha, mach, row)
     coefficients[0] = row[0]
-    bilinear_kernel(c81[3], c81[4], c81[5], alpha, mach, row)
+    bilinear_lookup(c81[3], c81[4], c81[5], alpha, mach, row)
     coefficients[1] = row[0]
-    bilinear_kernel(c81[6], c81[7], c81[8], alpha, mach, row)
+    bilinear_lookup(c81[6], c81[7], c81[8], alpha, mach, row)
     coefficients[2] = row[0]
     resolve_kernel(
         frame,

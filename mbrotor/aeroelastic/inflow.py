@@ -31,6 +31,9 @@ import numpy as np
 from aero.inflow import Flight, InflowModel, RotorLoading
 from mbrotor.aeroelastic.strip import BladeAirloads
 
+_IDENTITY = np.eye(3)
+_IDENTITY.setflags(write=False)
+
 
 class RotorInflow:
     """An inflow model's states for one rotor, and the air velocity they induce."""
@@ -46,7 +49,9 @@ class RotorInflow:
         self.model = model
         self.flight = flight
         self.free_stream = np.asarray(free_stream, float).reshape(3)
-        self.axes = np.eye(3) if axes is None else np.asarray(axes, float)
+        if axes is not None and np.array_equal(axes, _IDENTITY):
+            axes = None
+        self.axes = _IDENTITY if axes is None else np.asarray(axes, float)
         self.centre = np.asarray(centre, float).reshape(3)
         self.states = np.asarray(model.initial_states(), float)
         self.previous_loading: RotorLoading | None = None  # L_n of the next step
@@ -69,7 +74,9 @@ class RotorInflow:
 
     def disk_coordinates(self, position: np.ndarray):
         """(r_bar, psi) of points (n, 3) on the rotor disk."""
-        p = (np.asarray(position, float) - self.centre) @ self.axes
+        p = np.asarray(position, float)
+        if self.axes is not _IDENTITY or self.centre.any():  # the hub frame is not inertial
+            p = (p - self.centre) @ self.axes
         return np.hypot(p[:, 0], p[:, 1]) / self.flight.radius, np.arctan2(p[:, 1], p[:, 0])
 
     def air_velocity(self, position: np.ndarray, time: float = 0.0) -> np.ndarray:
@@ -96,7 +103,7 @@ class RotorInflow:
         nb, ns = width.shape
         r_bar, psi = self.disk_coordinates(position.reshape(nb * ns, 3))
         psi = psi.reshape(nb, ns)
-        mean = np.arctan2(np.sin(psi).mean(axis=1), np.cos(psi).mean(axis=1))
+        mean = np.arctan2(np.sin(psi).sum(axis=1), np.cos(psi).sum(axis=1))
         normal = force @ self.axes[:, 2]
         if not np.isfinite(normal).all():
             raise ValueError("RotorLoading.normal_force must be finite (the blades' loads)")

@@ -37,6 +37,7 @@ from mbrotor.model.section_table import SectionTable
 from mbrotor.rotor.autorotation import Aircraft
 from mbrotor.rotor.autorotation_run import AutorotationRequest
 from mbrotor.rotor.description import (
+    RIGID_FORMULATIONS,
     BladeAero,
     ElasticBlade,
     FlightCondition,
@@ -47,6 +48,7 @@ from mbrotor.rotor.description import (
     RigidBlade,
     RotorDesign,
 )
+from mbrotor.rotor.hinged_rotor import hinge_coordinate_problem
 from mbrotor.rotor.hubs import HINGE_ORDERS, ArticulatedHub, HingelessHub
 from mbrotor.rotor.trim import TrimOptions, TrimTargets
 from mbrotor.rotor.trim_run import ROTOR_RESIDUAL_TOL, RotorAnalysis
@@ -196,7 +198,7 @@ def _design(top: Table, placement: Placement) -> RotorDesign:
         )
     if kind == "hingeless" and top.has("hub"):
         raise top.error("a [hub] table goes with [rotor] hub = 'articulated'", "hub")
-    return RotorDesign(
+    design = RotorDesign(
         n_blades=r.integer("blades", minimum=1, maximum=12),
         radius=radius,
         hub=hub,
@@ -205,6 +207,12 @@ def _design(top: Table, placement: Placement) -> RotorDesign:
         shaft=_shaft(r),
         placement=placement,
     )
+    if getattr(design.blade, "formulation", None) == "hinge-coordinates":
+        problem = hinge_coordinate_problem(design)
+        if problem is not None:
+            key, message = problem
+            raise top.error(f"{message} ([blade] formulation = 'hinge-coordinates')", key)
+    return design
 
 
 def _shaft(r: Table) -> PrescribedSpeed | FreeSpeed:
@@ -325,7 +333,7 @@ def _blade(top: Table, length: float) -> ElasticBlade | RigidBlade:
     b = top.table(
         "blade",
         ("model", "sections", "mass", "elements", "order", "linear_twist_deg")
-        + ("twist_zero_radius", "structural_damping"),
+        + ("twist_zero_radius", "structural_damping", "formulation"),
         default=None,
     )
     if b is None:
@@ -353,11 +361,14 @@ def _blade(top: Table, length: float) -> ElasticBlade | RigidBlade:
             order=b.integer("order", 3, minimum=1, maximum=3),
             twist=twist,
             twist_zero=twist_zero,
+            formulation=b.string("formulation", "stiff-beam", choices=RIGID_FORMULATIONS),
         )
     if b.has("mass"):
         raise b.error(
             "'mass' goes with model = 'rigid' (an elastic blade takes 'sections')", b.key("mass")
         )
+    if b.has("formulation"):
+        raise b.error("'formulation' goes with model = 'rigid'", b.key("formulation"))
     if not b.has("sections"):
         raise b.error("an elastic blade needs 'sections'", b.key("sections"))
     return ElasticBlade(

@@ -75,6 +75,7 @@ def write_trim(path, case: RotorCase, outcome: TrimOutcome, rotor: Rotor, compar
         f.attrs["radius"] = rotor.design.radius
         f.attrs["blades"] = rotor.design.n_blades
         f.attrs["inflow_model"] = case.inflow_name
+        f.attrs["blade_formulation"] = getattr(rotor.design.blade, "formulation", "elastic")
 
         g = f.create_group("trim")
         c = rotor.controls.controls

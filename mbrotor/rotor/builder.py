@@ -116,9 +116,15 @@ class Rotor:
 
     def plant(
         self, steps_per_revolution: int, options: DynamicOptions | None = None, start=None
-    ) -> CoupledRotor:
+    ) -> CoupledRotor | HingedRotor:
         """The coupled rotor marched revolution by revolution (:class:`CoupledRotor`), with
-        the flight condition's gusts on its free stream."""
+        the flight condition's gusts on its free stream; rigid blades whose formulation is
+        "hinge-coordinates" give :meth:`hinged_plant` (``options`` and ``start`` are the beam
+        model's: not taken)."""
+        if getattr(self.design.blade, "formulation", None) == "hinge-coordinates":
+            if start is not None:
+                raise ValueError("a hinge-coordinate plant starts from its own rest state")
+            return self.hinged_plant(steps_per_revolution)
         start = self.start() if start is None else start
         plant = CoupledRotor(
             self.model,

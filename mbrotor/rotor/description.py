@@ -43,6 +43,8 @@ class ElasticBlade:
 
 #: First elastic frequency of a rigid blade's stiff beam, in multiples of the rotor speed.
 RIGID_FREQUENCY_RATIO = 100.0
+#: how a rigid blade is marched: a stiff beam in the multibody model, or hinge angles
+RIGID_FORMULATIONS = ("stiff-beam", "hinge-coordinates")
 
 
 @dataclass(frozen=True)
@@ -53,7 +55,12 @@ class RigidBlade:
     integrates the inertia of a uniform or linearly tapered blade exactly, so the hinged
     rigid-blade dynamics come out of the same code as the elastic blade's; the elastic
     modes, 1e4 times stiffer than the rotor's centrifugal stiffness, are damped by the
-    integrator's numerical dissipation (docs/theory/rotor.md, "Rigid blades")."""
+    integrator's numerical dissipation (docs/theory/rotor.md, "Rigid blades").
+
+    ``formulation`` = "hinge-coordinates" marches the same blade as one rigid body in its hinge
+    angles instead (:class:`mbrotor.rotor.hinged_rotor.HingedRotor`, docs/theory/hinged_blade.md):
+    the same equations, exact in the step limit, a few hundred times fewer unknowns; the
+    beam model is still built (fan plots, linearization use it)."""
 
     sections: SectionTable
     n_elements: int = 2
@@ -62,6 +69,14 @@ class RigidBlade:
     twist_zero: float = 0.75
     frequency_ratio: float = RIGID_FREQUENCY_RATIO
     structural_damping: float = 0.0
+    formulation: str = "stiff-beam"
+
+    def __post_init__(self):
+        if self.formulation not in RIGID_FORMULATIONS:
+            raise ValueError(
+                f"a rigid blade's formulation is one of {RIGID_FORMULATIONS}, got "
+                f"{self.formulation!r}"
+            )
 
     def sections_for(self, length: float, omega: float) -> SectionTable:
         """The mass columns of ``sections`` with the stiffness of a uniform cantilever of

@@ -12,10 +12,12 @@ design as the stiff-beam rigid blade, a few hundred times fewer unknowns.
 It offers what :func:`mbrotor.rotor.trim.trim` and a fixed-control march ask of a plant
 (:class:`mbrotor.rotor.trim.CoupledRotor`'s ``revolution``, ``controls``, ``change_controls``,
 ``snapshot``, ``restore``, ``free_stream`` (gusts), ``step_observer``, ``real_time``), and the
-hinge angles of every step (``state.y``). Not offered: unsteady sections, a free rotor
-speed, a control-system pitch spring, several airfoils along the blade (each a clear error
-at construction); the recorded revolution of the command shell (``mbrotor trim``), which
-reads the beam model.
+hinge angles of every step (``state.y``), and what the command shell's trim run and its
+recorded revolution read (``checkpoint_state``, ``resume_state``, ``airloads``,
+``joint_angles``, ``tip_deflections``): a case selects it with ``[blade] formulation =
+"hinge-coordinates"``. Not offered: unsteady sections, a free rotor speed, a control-system
+pitch spring, several airfoils along the blade (each a clear error at construction), the
+periodic start (settling is cheap here).
 
 Pitch (docs/theory/hinged_blade.md (HB-10)): theta(psi_k) of the controls at each stage
 time, its rate Omega dtheta/dpsi plus the change of the controls over the step (a ramp), its
@@ -24,6 +26,7 @@ acceleration Omega^2 d^2theta/dpsi^2.
 
 from __future__ import annotations
 
+import copy
 import math
 import time as _time
 from dataclasses import dataclass, replace
@@ -48,7 +51,7 @@ from mbrotor.aeroelastic.strip import BladeAirloads, SectionGeometry
 from mbrotor.model.section_table import section_from_values
 from mbrotor.rotor.description import FreeSpeed, RigidBlade
 from mbrotor.rotor.hubs import ArticulatedHub, blade_axes
-from mbrotor.rotor.trim import RealTime, Revolution, apply_free_stream
+from mbrotor.rotor.trim import PlantState, RealTime, Revolution, apply_free_stream
 from mbrotor.solvers.integrate import DynamicsError
 
 #: Gauss points per interval of the section table in the blade's mass integral (HB-8)
@@ -120,7 +123,13 @@ class HingedRotor:
             bool(aero.yawed_drag),
             bool(aero.noncirculatory_pitch_rate),
         )
-        self._c81 = aero.airfoils[0][1].kernel_grids()
+        table = aero.airfoils[0][1]  # (alpha in rad, Mach, values) of cl, cd, cm for the kernel
+        self._c81 = tuple(
+            a
+            for name in ("cl", "cd", "cm")
+            for mach, alpha, values in (table.grid(name),)
+            for a in (np.ascontiguousarray(np.radians(alpha)), mach, values)
+        )
         n = d.n_blades * self.n_stations
         self._out = (
             np.empty((n, 3)),
@@ -191,6 +200,30 @@ class HingedRotor:
     @property
     def real_time(self) -> RealTime | None:
         return RealTime.of(self.step_wall, self.step_simulated)
+
+    def checkpoint_state(self) -> PlantState:
+        """Everything the plant carries from one revolution to the next (as
+        :meth:`CoupledRotor.checkpoint_state`; ``state`` a :class:`HingedState`)."""
+        return PlantState(
+            self.snapshot()[0],
+            self.inflow.snapshot(),
+            self.inflow.flight,
+            np.array(self.inflow.free_stream, float),
+            None,
+            copy.deepcopy(vars(self.input)),
+            None,
+            self.revolutions,
+            list(self.step_wall),
+            list(self.step_simulated),
+        )
+
+    def resume_state(self, saved: PlantState) -> None:
+        """Take up a :meth:`checkpoint_state` of this plant or of one built alike."""
+        self.restore((saved.state, saved.inflow, self.controls))
+        self.inflow.flight, self.inflow.free_stream = saved.flight, saved.free_stream
+        vars(self.input).update(copy.deepcopy(saved.controls))
+        self.revolutions = saved.revolutions
+        self.step_wall, self.step_simulated = list(saved.step_wall), list(saved.step_simulated)
 
     def snapshot(self):
         s = self.state
@@ -393,27 +426,72 @@ class HingedRotor:
             self.observer(self, mean)
         return mean
 
+    def joint_angles(self, step: HingedState | None = None) -> np.ndarray:
+        """The angles (rad) of every blade's hinges (the hub's order) and pitch bearing, blade
+        by blade: the order of the beam model's revolute joints (the builder's
+        ``joint_kinds``), at a step (default: now)."""
+        s = self.state if step is None else step
+        pitch = self._pitch([s.time], 0.0)[0, :, 0]
+        return np.column_stack([s.y[:, :2], pitch]).ravel()
+
+    def tip_deflections(self, psi: float) -> np.ndarray:
+        """(N_b, 3): flap, lag (m) and elastic torsion (rad, 0: rigid) of each tip now, as
+        :func:`mbrotor.rotor.record.tip_deflections` defines them for the beam model (the tip
+        brought back to its t = 0 place by R_z(-psi), against its reference position)."""
+        d = self.design
+        nb, s = d.n_blades, self.state
+        tips = np.stack([d.radius * _span(d, k) for k in range(nb)])
+        out = np.empty((nb, 1, 3))
+        zero, pitch = np.zeros_like(s.y), np.zeros((nb, 3))
+        reference = (np.ascontiguousarray(tips[:, None, :]),)
+        predicted_positions(
+            self.speed * s.time,
+            self.speed,
+            s.y,
+            zero,
+            0.0,
+            pitch,
+            self._blade_data,
+            reference,
+            out.reshape(nb, 3),
+        )
+        c, sn = math.cos(psi), math.sin(psi)
+        back = np.array([[c, sn, 0.0], [-sn, c, 0.0], [0.0, 0.0, 1.0]])  # R_z(-psi)
+        result = np.zeros((nb, 3))
+        for k in range(nb):
+            lead, normal = blade_axes(_span(d, k))
+            delta = back @ out[k, 0] - tips[k]
+            result[k, :2] = delta @ normal, delta @ lead
+        return result
+
     def hinge_angles(self, kind: str) -> np.ndarray:
         """(N_b,) the hinge angles of ``kind`` ("flap", "lag") now (rad)."""
         return self.state.y[:, self.hinges.index(kind)].copy()
 
 
-def _check_design(d) -> None:
+def hinge_coordinate_problem(d) -> tuple[str, str] | None:
+    """Why a design cannot be marched in hinge coordinates, as (case-file key, message), or
+    None when it can."""
     hub = d.hub
     if not isinstance(hub, ArticulatedHub):
-        raise ValueError("hinge coordinates need an articulated hub ([rotor] hub = 'articulated')")
+        return "rotor.hub", "hinge coordinates need an articulated hub"
     if hub.pitch_stiffness is not None:
-        raise ValueError(
-            "hinge coordinates drive the pitch rigidly: leave out [hub] pitch_stiffness"
-        )
+        return "hub.pitch_stiffness", "hinge coordinates drive the pitch rigidly: leave it out"
     if not isinstance(d.blade, RigidBlade):
-        raise ValueError("hinge coordinates need rigid blades ([blade] model = 'rigid')")
+        return "blade.model", "hinge coordinates need rigid blades (model = 'rigid')"
     if isinstance(d.shaft, FreeSpeed):
-        raise ValueError("hinge coordinates need a prescribed rotor speed")
+        return "rotor.shaft", "hinge coordinates need a prescribed rotor speed"
     if d.aero.unsteady is not None:
-        raise ValueError("hinge coordinates take quasi-steady sections (no [aero] unsteady)")
+        return "aero.unsteady", "hinge coordinates take quasi-steady sections"
     if len(d.aero.airfoils) != 1 or not isinstance(d.aero.airfoils[0][1], C81Table):
-        raise ValueError("hinge coordinates take one C-81 airfoil table for the whole blade")
+        return "aero.airfoil", "hinge coordinates take one C-81 airfoil table for the whole blade"
+    return None
+
+
+def _check_design(d) -> None:
+    problem = hinge_coordinate_problem(d)
+    if problem is not None:
+        raise ValueError(f"{problem[1]} ([{problem[0].replace('.', '] ', 1)})")
 
 
 def _span(d, k: int) -> np.ndarray:

@@ -51,6 +51,8 @@ class Extrapolation:
 
 def extrapolable(plant: CoupledRotor) -> str:
     """'' when the plant's state is all in :func:`plant_vector`, else why not."""
+    if not isinstance(plant, CoupledRotor):
+        return "the blades are in hinge coordinates (their settling is cheap)"
     if not isinstance(plant.inflow, RotorInflow):
         return "the inflow is a wake"
     if plant.aero.snapshot() is not None:

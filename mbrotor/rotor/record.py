@@ -18,6 +18,7 @@ import numpy as np
 
 from elements.rotation import vectorized
 from mbrotor.rotor.builder import Rotor
+from mbrotor.rotor.hinged_rotor import HingedRotor
 from mbrotor.rotor.trim import CoupledRotor, revolution_mean
 
 WAKE_SNAPSHOTS = 24  # free-wake geometry snapshots per recorded revolution (at most)
@@ -38,7 +39,7 @@ class TrimRecord:
     alpha: list = field(default_factory=list)
     mach: list = field(default_factory=list)
     tip: list = field(default_factory=list)  # (blades, 3): flap, lag (m), torsion (rad)
-    pitch: list = field(default_factory=list)  # (blades,) pitch-bearing angle (rad)
+    pitch: list = field(default_factory=list)  # (joints,) revolute-joint angles (rad)
     inflow: list = field(default_factory=list)  # inflow states
     miss: list = field(default_factory=list)  # free wake: (blades,) miss distance (m)
     wake_time: list = field(default_factory=list)  # free wake: time of each snapshot
@@ -85,7 +86,7 @@ def record_revolution(plant: CoupledRotor, rotor: Rotor) -> TrimRecord:
     record = TrimRecord()
 
     def on_step(p: CoupledRotor, step, loads, airloads) -> None:
-        record.step.append(step.time - (record.time[-1] if record.time else p.state.time))
+        record.step.append(step.time - (record.time[-1] if record.time else start))
         record.time.append(step.time)
         psi = p.rotor_speed() * step.time if p.clock is None else p.clock(step.time)
         record.hub_azimuth.append(psi)
@@ -95,8 +96,11 @@ def record_revolution(plant: CoupledRotor, rotor: Rotor) -> TrimRecord:
         record.m2cm.append([a.loads.m2cm for a in airloads])
         record.alpha.append([a.loads.alpha for a in airloads])
         record.mach.append([a.loads.mach for a in airloads])
-        record.tip.append(tip_deflections(rotor, step.state, step.time, psi))
-        record.pitch.append(p.model.joint_angles(step.state))  # the pitch bearings
+        if isinstance(p, HingedRotor):
+            record.tip.append(p.tip_deflections(psi))
+        else:
+            record.tip.append(tip_deflections(rotor, step.state, step.time, psi))
+        record.pitch.append(p.joint_angles(step))  # hinges and pitch bearings
         record.inflow.append(np.array(p.inflow.states, float))
         if hasattr(p.inflow, "miss_distances") and hasattr(p.inflow, "geometry"):  # a wake
             record.miss.append(p.inflow.miss_distances(airloads))
@@ -105,6 +109,7 @@ def record_revolution(plant: CoupledRotor, rotor: Rotor) -> TrimRecord:
                 record.wake.append(p.inflow.geometry().copy())
 
     stride = max(1, plant.steps // WAKE_SNAPSHOTS)
+    start = plant.state.time  # the revolution's start (a plant may update its state per step)
     plant.step_observer = on_step
     try:
         plant.revolution()

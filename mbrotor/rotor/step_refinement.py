@@ -39,8 +39,7 @@ def refine_plant(plant: CoupledRotor, azimuth_step: float, transition: int = 1) 
         raise ValueError(f"transition revolutions must be >= 0, got {transition!r}")
     refine = getattr(plant.inflow, "refine", None)
     if refine is not None:
-        s = plant.state
-        refine(azimuth_step, plant.aero.airloads(plant.model, s.state, s.motion, s.time))
+        refine(azimuth_step, plant.airloads())
     plant.steps = steps
     for _ in range(transition):
         plant.revolution()

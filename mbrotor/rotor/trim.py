@@ -224,6 +224,17 @@ class CoupledRotor:
         self.inflow.restore(inflow)
         self.aero.restore(aero)
 
+    def airloads(self, step: DynamicState | None = None):
+        """The blades' section loads at a step (default: the state now)."""
+        s = self.state if step is None else step
+        return self.aero.airloads(self.model, s.state, s.motion, s.time)
+
+    def joint_angles(self, step: DynamicState | None = None) -> np.ndarray:
+        """The angles (rad) of the model's revolute joints at a step (default: now), in the
+        order of the builder's ``joint_kinds``."""
+        s = self.state if step is None else step
+        return self.model.joint_angles(s.state)
+
     def revolution(self) -> np.ndarray:
         """March one revolution; the mean (thrust, rolling, pitching moment) over it."""
         period = 2.0 * math.pi / self.speed

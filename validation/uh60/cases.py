@@ -38,8 +38,24 @@ time from the gust's start; ``gust_amplitude_m_s`` (hub frame), ``gust_period_s`
 
 ``uh60-rtr``: the real-time ratio (wall time of a step over its simulated time: the median
 over the steps, and the whole run) of a march at the hover trim controls for ``RTR_SECONDS``
-of simulated time with each model; keys ``rtr_glauert``, ``rtr_pitt_peters``,
-``rtr_state_space_wake`` (medians) and ``rtr_whole_MODEL``.
+of simulated time with each model, the blades in hinge coordinates at the case's 5 deg step;
+keys ``rtr_glauert``, ``rtr_pitt_peters``, ``rtr_state_space_wake`` (medians) and
+``rtr_whole_MODEL``; ``rtr_10deg_glauert``, ``rtr_10deg_pitt_peters`` at 10 deg steps (the
+hinge coordinates' results move by less than 0.01 % in thrust from 2.5 to 10 deg); and
+``rtr_stiff_beam_pitt_peters``, the same march with the blades as stiff beams.
+
+``uh60-hinge-coordinates``: the rigid blades in hinge coordinates
+(:mod:`mbrotor.rotor.hinged_rotor`) against the same blades as stiff beams in the multibody
+model, at fixed controls ``COMPARISON_CONTROLS`` in hover and at 30 m/s, Pitt-Peters, after
+``COMPARISON_REVOLUTIONS`` revolutions: hinge coordinates at 5 and 10 deg, the beam at 5 and
+2.5 deg (its second-order error shrinks toward the hinge coordinates'). Keys per condition
+LABEL (``hover``, ``30``) and run (``hinge_coordinates_5deg``, ``hinge_coordinates_10deg``,
+``stiff_beam_5deg``, ``stiff_beam_2p5deg``): ``thrust_N_``, ``torque_Nm_``,
+``roll_moment_Nm_``, ``pitch_moment_Nm_``, ``beta0_deg_``, ``beta1c_deg_``, ``beta1s_deg_``,
+``zeta0_deg_``, ``wall_s_``, ``azimuth_deg_``, ``beta_deg_LABEL_RUN``; and
+``thrust_difference_LABEL``, ``torque_difference_LABEL`` (relative),
+``flap_difference_deg_LABEL`` (the largest of the three flap harmonics), hinge coordinates at
+5 deg against the beam at 2.5 deg. Figure ``uh60-hinge-coordinates.png``.
 """
 
 from __future__ import annotations
@@ -63,6 +79,7 @@ from wake.rotor_wake import RotorWakeSettings
 SPEEDS = np.arange(0.0, 50.1, 5.0)
 CLIMBS = np.array([5.0, 2.5, 0.0, -2.5, -5.0])
 RTR_SECONDS = 20.0
+RTR_BEAM_SECONDS = 5.0  # the stiff-beam comparison (about 1 s of wall time per second)
 HOVER_THETA0 = 6.82  # deg, the hover trim of hover.toml (Pitt-Peters), the checks' collective
 CYCLIC = 2.0  # deg, the flapping-response input
 WAKE_SETTLE = 8  # revolutions before the wakes' hover thrust is read (2 of wake age)
@@ -121,7 +138,8 @@ def _held_hinges(condition: Condition):
 def run_hover(out_dir: Path | None = None):
     keys = {}
     held = Condition(theta0_deg=HOVER_THETA0, trim=False, model="glauert")
-    loaded, rotor = _held_hinges(held)
+    # springs of 1e9 N m/rad: a stiff problem for the explicit hinge coordinates
+    loaded, rotor = _held_hinges(dataclasses.replace(held, formulation="stiff-beam"))
     outcome = run_trim(rotor, loaded.analysis, None, loaded.trim_options)
     thrust = float(outcome.record.mean_hub_loads()[0])
     reference = hover_bemt(loaded, math.radians(HOVER_THETA0))
@@ -225,20 +243,102 @@ def run_steady_sweep(out_dir: Path | None = None):
     return keys
 
 
+def _real_time(condition: Condition, seconds: float, steps: int | None = None):
+    """The real-time ratio of a march of ``seconds`` at the condition's fixed controls (the
+    case's azimuth step, or ``steps`` per revolution)."""
+    loaded = case_for(condition)
+    rotor = build_rotor(loaded.design, loaded.flight, loaded.inflow, loaded.controls)
+    steps = loaded.analysis.steps_per_revolution if steps is None else steps
+    plant = rotor.plant(steps, loaded.analysis.options)
+    for _ in range(math.ceil(seconds * loaded.design.speed / (2.0 * math.pi))):
+        plant.revolution()
+    return plant.real_time
+
+
 @case("uh60-rtr", "UH-60-like rotor: real-time ratio of a march with each inflow model")
 def run_rtr(out_dir: Path | None = None):
     keys = {}
     for model in MODELS:
-        loaded = case_for(Condition(theta0_deg=HOVER_THETA0, trim=False, model=model))
-        rotor = build_rotor(loaded.design, loaded.flight, loaded.inflow, loaded.controls)
-        plant = rotor.plant(loaded.analysis.steps_per_revolution, loaded.analysis.options)
-        revolutions = math.ceil(RTR_SECONDS * loaded.design.speed / (2.0 * math.pi))
-        for _ in range(revolutions):
-            plant.revolution()
-        ratio = plant.real_time
+        ratio = _real_time(Condition(theta0_deg=HOVER_THETA0, trim=False, model=model), RTR_SECONDS)
         keys[f"rtr_{model}"] = ratio.median
         keys[f"rtr_whole_{model}"] = ratio.whole
         keys[f"steps_{model}"] = ratio.steps
+    for model in ("glauert", "pitt_peters"):  # the step the hinge coordinates allow
+        c = Condition(theta0_deg=HOVER_THETA0, trim=False, model=model)
+        keys[f"rtr_10deg_{model}"] = _real_time(c, RTR_SECONDS, steps=36).median
+    stiff = Condition(theta0_deg=HOVER_THETA0, trim=False, formulation="stiff-beam")
+    keys["rtr_stiff_beam_pitt_peters"] = _real_time(stiff, RTR_BEAM_SECONDS).median
+    return keys
+
+
+#: the fixed controls (deg) of ``uh60-hinge-coordinates``
+COMPARISON_CONTROLS = (6.0, 1.0, -2.0)
+COMPARISON_REVOLUTIONS = 16
+
+
+def _last_revolution(condition: Condition, steps: int) -> dict:
+    """Mean hub loads, blade 1's flap harmonics and mean lag over the last of
+    COMPARISON_REVOLUTIONS at COMPARISON_CONTROLS, and its flap angle per step."""
+    loaded = case_for(condition)
+    rotor = build_rotor(loaded.design, loaded.flight, loaded.inflow, loaded.controls)
+    rotor.controls.controls = rotor.controls.controls.with_vector(np.radians(COMPARISON_CONTROLS))
+    plant = rotor.plant(steps, loaded.analysis.options)
+    flap, lag = rotor.joints_of("flap")[0], rotor.joints_of("lag")[0]
+    rows = []
+
+    def observe(p, step, loads, airloads):
+        angles = p.joint_angles(step)
+        rows.append((step.time, loads.thrust, loads.roll_moment, loads.pitch_moment,
+                     loads.torque, angles[flap], angles[lag]))  # fmt: skip
+
+    start = _time.perf_counter()
+    for k in range(COMPARISON_REVOLUTIONS):
+        plant.step_observer = observe if k == COMPARISON_REVOLUTIONS - 1 else None
+        plant.revolution()
+    a = np.array(rows)
+    psi = rotor.design.speed * a[:, 0]
+    beta = a[:, 5]
+    harmonics = np.degrees(
+        [beta.mean(), 2 * np.mean(beta * np.cos(psi)), 2 * np.mean(beta * np.sin(psi))]
+    )
+    out = dict(zip(("thrust_N", "roll_moment_Nm", "pitch_moment_Nm", "torque_Nm"),
+                   a[:, 1:5].mean(axis=0).tolist(), strict=True))  # fmt: skip
+    out |= dict(zip(("beta0_deg", "beta1c_deg", "beta1s_deg"), harmonics.tolist(), strict=True))
+    out["zeta0_deg"] = math.degrees(float(a[:, 6].mean()))
+    out["azimuth_deg"] = np.degrees(np.mod(psi, 2 * math.pi)).tolist()
+    out["beta_deg"] = np.degrees(beta).tolist()
+    out["wall_s"] = _time.perf_counter() - start
+    return out
+
+
+@case(
+    "uh60-hinge-coordinates",
+    "UH-60-like rotor: rigid blades in hinge coordinates against the stiff-beam blades",
+)
+def run_hinge_coordinates(out_dir: Path | None = None):
+    keys = {"controls_deg": list(COMPARISON_CONTROLS)}
+    runs = (("hinge_coordinates_5deg", "hinge-coordinates", 72),
+            ("hinge_coordinates_10deg", "hinge-coordinates", 36),
+            ("stiff_beam_5deg", "stiff-beam", 72),
+            ("stiff_beam_2p5deg", "stiff-beam", 144))  # fmt: skip
+    for label, speed in (("hover", 0.0), ("30", 30.0)):
+        results = {}
+        for name, formulation, steps in runs:
+            c = Condition(speed=speed, trim=False, theta0_deg=COMPARISON_CONTROLS[0],
+                          formulation=formulation)  # fmt: skip
+            results[name] = _last_revolution(c, steps)
+            for key, value in results[name].items():
+                keys[f"{key}_{label}_{name}"] = value
+        ref, got = results["stiff_beam_2p5deg"], results["hinge_coordinates_5deg"]
+        keys[f"thrust_difference_{label}"] = got["thrust_N"] / ref["thrust_N"] - 1.0
+        keys[f"torque_difference_{label}"] = got["torque_Nm"] / ref["torque_Nm"] - 1.0
+        keys[f"flap_difference_deg_{label}"] = max(
+            abs(got[k] - ref[k]) for k in ("beta0_deg", "beta1c_deg", "beta1s_deg")
+        )
+    if out_dir is not None:
+        from validation.uh60.figures import plot_hinge_coordinates
+
+        plot_hinge_coordinates(keys, Path(out_dir) / "uh60-hinge-coordinates.png")
     return keys
 
 

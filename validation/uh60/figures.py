@@ -72,3 +72,32 @@ def plot_gust(keys: dict, path: Path) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=110)
     plt.close(fig)
+
+
+def plot_hinge_coordinates(keys: dict, path: Path) -> None:
+    """Blade 1's flap angle over the last revolution, hinge coordinates against the stiff-beam
+    blades, in hover and at 30 m/s."""
+    runs = {
+        "hinge_coordinates_5deg": "hinge coordinates, 5 deg",
+        "hinge_coordinates_10deg": "hinge coordinates, 10 deg",
+        "stiff_beam_5deg": "stiff beam, 5 deg",
+        "stiff_beam_2p5deg": "stiff beam, 2.5 deg",
+    }
+    fig, axes = plt.subplots(1, 2, figsize=(9.0, 3.6), constrained_layout=True)
+    for ax, (label, title) in zip(axes, (("hover", "hover"), ("30", "30 m/s")), strict=True):
+        for run, name in runs.items():
+            psi = keys[f"azimuth_deg_{label}_{run}"]
+            order = sorted(range(len(psi)), key=psi.__getitem__)
+            ax.plot([psi[i] for i in order], [keys[f"beta_deg_{label}_{run}"][i] for i in order],
+                    label=name)  # fmt: skip
+        ax.set_xlabel("azimuth (deg)")
+        ax.set_ylabel("flap angle (deg)")
+        ax.set_title(f"{title}: thrust {keys[f'thrust_difference_{label}']:+.2%} against the "
+                     "beam at 2.5 deg", fontsize=9)  # fmt: skip
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=8)
+    fig.suptitle("UH-60-like rotor, controls "
+                 + ", ".join(f"{c:g}" for c in keys["controls_deg"]) + " deg")  # fmt: skip
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=120)
+    plt.close(fig)

@@ -43,6 +43,7 @@ class Condition:
     theta1s_deg: float = 0.0
     trim: bool = True
     flap_hinge: float | None = None  # m; None: the case's (0.37)
+    formulation: str = "hinge-coordinates"  # the rigid blades': or "stiff-beam" (the beam model)
 
 
 def case_for(condition: Condition) -> RotorCase:
@@ -64,6 +65,8 @@ def case_for(condition: Condition) -> RotorCase:
     if not c.trim:
         start = text.index("[trim]")
         text = text[:start] + text[text.index("[analysis]") :]
+    if c.formulation != "hinge-coordinates":
+        edits['formulation = "hinge-coordinates"'] = f'formulation = "{c.formulation}"'
     if c.flap_hinge is not None:
         edits["flap_hinge = 0.37"] = f"flap_hinge = {c.flap_hinge!r}"
     for old, new in edits.items():
