@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from wake.biot_savart import induced_velocity, segment_influence
+from wake.biot_savart import _pair_velocities, induced_velocity, segment_influence
 from wake.rotor_wake import (
     RotorWakeSettings,
     advance,
@@ -193,6 +193,24 @@ def test_segment_influence_sums_to_the_induced_velocity():
     u = segment_influence(targets, x1, x2, core)
     direct = induced_velocity(targets, x1, x2, gamma, core)
     assert np.einsum("mnk,n->mk", u, gamma) == pytest.approx(direct, abs=1e-12)
+
+
+@pytest.mark.parametrize(
+    "core, n_vatistas, radius", [("vatistas", 2.0, 0.05), ("vatistas", 1.5, 0.2),
+                                 ("lamb-oseen", 2.0, 0.1), ("vatistas", 2.0, 0.0)]
+)  # fmt: skip
+def test_segment_influence_is_the_numpy_reference_pair_by_pair(core, n_vatistas, radius):
+    """The compiled pairs against eq. (BS) of the numpy path, every core model, a singular
+    line, a target on a segment's line and a zero-length segment."""
+    rng = np.random.default_rng(5)
+    x1, x2 = rng.normal(size=(15, 3)), rng.normal(size=(15, 3))
+    x2[3] = x1[3]  # zero length
+    targets = np.vstack([rng.normal(size=(6, 3)), 0.3 * x1[0] + 0.7 * x2[0]])  # on a line
+    u = segment_influence(targets, x1, x2, radius, core=core, n_vatistas=n_vatistas)
+    strength = np.full(15, 1.0 / (4.0 * np.pi))
+    ref = _pair_velocities(targets, x1, x2, strength, np.full(15, radius), core, n_vatistas)
+    assert u == pytest.approx(ref, rel=1e-12, abs=1e-14)
+    assert np.all(u[:, 3] == 0.0) and np.all(u[-1, 0] == 0.0)
 
 
 def test_miss_distance_of_a_vortex_below_the_blade():

@@ -214,16 +214,21 @@ def segment_influence(
     targets, x1, x2, core_radius, *, core: str = "vatistas", n_vatistas: float = 2.0
 ) -> np.ndarray:
     """(m, n, 3): velocity at each target (m, 3) of each segment x1 -> x2 (n, 3) at unit
-    circulation, eq. (BS) with the core factor (numpy; for influence matrices of a few
-    thousand pairs, where a kernel launch costs more than the sum)."""
+    circulation, eq. (BS) with the core factor (compiled, one pair at a time; the numpy
+    :func:`_pair_velocities` is its reference)."""
     targets = _points("targets", targets)
     x1, x2 = _points("x1", x1), _points("x2", x2)
     if x1.shape != x2.shape:
         raise ValueError(f"x1 and x2 must have the same shape, got {x1.shape} and {x2.shape}")
     core_radius = _per_segment("core_radius", core_radius, x1.shape[0])
     check_core_model(core, n_vatistas)
-    strength = np.full(x1.shape[0], 1.0 / (4.0 * math.pi))
-    return _pair_velocities(targets, x1, x2, strength, core_radius, core, n_vatistas)
+    out = np.empty((targets.shape[0], x1.shape[0], 3))
+    segments = _pack(x1, x2, 1.0, core_radius)
+    code = CORE_MODELS.index(core)
+    _influence_kernel(
+        targets, segments, code, float(n_vatistas), LAMB_OSEEN_ALPHA, _ON_LINE**2, out
+    )
+    return out
 
 
 # ---------------------------------------------------------------------------- numba kernels
@@ -289,6 +294,28 @@ def _segments_velocity(px, py, pz, seg, start, stop, core, n_vatistas, alpha, on
             k = seg[6, i] * top * f / bottom if live else zero
             u, v, w = u + k * cx, v + k * cy, w + k * cz
     return u, v, w
+
+
+@njit(**_JIT)
+def _influence_kernel(targets, segments, core, n_vatistas, alpha, on_line2, out):
+    """out[j, i] = eq. (BS) with core factor at targets[j] of segment i alone (the pairs of an
+    influence matrix; the core factors of :func:`_segments_velocity`, one pair at a time)."""
+    n = segments.shape[1]
+    for j in range(targets.shape[0]):
+        px, py, pz = targets[j, 0], targets[j, 1], targets[j, 2]
+        for i in range(n):
+            top, bottom, c2, cx, cy, cz, live = _pair(px, py, pz, segments, i, on_line2)
+            g = segments[7, i]
+            if not live:
+                k = 0.0
+            elif core == 1:
+                k = segments[6, i] * top * -math.expm1(-alpha * c2 / g) / bottom
+            elif n_vatistas == 2.0:
+                k = segments[6, i] * top * c2 / (bottom * math.sqrt(c2 * c2 + g * g))
+            else:
+                f = (1.0 + (g / c2) ** n_vatistas) ** (-1.0 / n_vatistas)
+                k = segments[6, i] * top * f / bottom
+            out[j, i, 0], out[j, i, 1], out[j, i, 2] = k * cx, k * cy, k * cz
 
 
 @njit(parallel=True, **_JIT)

@@ -201,10 +201,16 @@ class RotorWakeState:
 
 def turned(points, angle, centre=(0.0, 0.0, 0.0)) -> np.ndarray:
     """Points (..., 3) turned by ``angle`` (rad) about +z through ``centre``."""
-    p = np.asarray(points, float) - centre
+    p = np.asarray(points, float)
+    moved = any(centre)
+    if moved:
+        p = p - centre
     c, s = math.cos(angle), math.sin(angle)
-    out = np.stack([c * p[..., 0] - s * p[..., 1], s * p[..., 0] + c * p[..., 1], p[..., 2]], -1)
-    return out + centre
+    out = np.empty(p.shape)
+    out[..., 0] = c * p[..., 0] - s * p[..., 1]
+    out[..., 1] = s * p[..., 0] + c * p[..., 1]
+    out[..., 2] = p[..., 2]
+    return out + centre if moved else out
 
 
 def strip_edges(points) -> np.ndarray:

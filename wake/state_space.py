@@ -414,9 +414,7 @@ def state_derivative(t: float, x, boundary: WakeBoundary, settings: StateSpaceWa
     a, d0 = transport_operator(settings)
     omega = settings.omega
     v = boundary.free_stream + induced(markers, x, boundary, settings)
-    dr = v - omega * (
-        np.einsum("ij,bjk->bik", a, markers) + d0[None, :, None] * boundary.tip[:, None]
-    )
+    dr = v - omega * (a @ markers + d0[None, :, None] * boundary.tip[:, None])  # A per blade
     dg = -omega * (gamma @ a.T + boundary.gamma[:, None] * d0[None, :])
     return pack(dr, dg)
 
