@@ -40,8 +40,9 @@ time from the gust's start; ``gust_amplitude_m_s`` (hub frame), ``gust_period_s`
 over the steps, and the whole run) of a march at the hover trim controls for ``RTR_SECONDS``
 of simulated time with each model, the blades in hinge coordinates at the case's 5 deg step;
 keys ``rtr_glauert``, ``rtr_pitt_peters``, ``rtr_state_space_wake`` (medians) and
-``rtr_whole_MODEL``; ``rtr_10deg_glauert``, ``rtr_10deg_pitt_peters`` at 10 deg steps (the
-hinge coordinates' results move by less than 0.01 % in thrust from 2.5 to 10 deg); and
+``rtr_whole_MODEL``; ``rtr_10deg_MODEL`` at 10 deg steps (the hinge coordinates' results
+move by less than 0.01 % in thrust from 2.5 to 10 deg; the state-space wake's markers are
+10 deg apart); and
 ``rtr_stiff_beam_pitt_peters``, the same march with the blades as stiff beams.
 
 ``uh60-hinge-coordinates``: the rigid blades in hinge coordinates
@@ -263,7 +264,7 @@ def run_rtr(out_dir: Path | None = None):
         keys[f"rtr_{model}"] = ratio.median
         keys[f"rtr_whole_{model}"] = ratio.whole
         keys[f"steps_{model}"] = ratio.steps
-    for model in ("glauert", "pitt_peters"):  # the step the hinge coordinates allow
+    for model in MODELS:  # the step the hinge coordinates allow
         c = Condition(theta0_deg=HOVER_THETA0, trim=False, model=model)
         keys[f"rtr_10deg_{model}"] = _real_time(c, RTR_SECONDS, steps=36).median
     stiff = Condition(theta0_deg=HOVER_THETA0, trim=False, formulation="stiff-beam")
