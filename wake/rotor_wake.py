@@ -66,6 +66,8 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, replace
+from functools import lru_cache
+from typing import NamedTuple
 
 import numpy as np
 
@@ -279,30 +281,49 @@ def lattice_segments(lines, rings, shed: bool = True):
     """The near-wake lattice of lines L_k (Nb, K+1, S+1, 3) and ring circulations G_ki
     (Nb, K, S), eqs. (N1)-(N3): (x1, x2 (M, 3), strength (M,), age1, age2 (M,) the age k of
     the line each end lies on, blade (M,)); the spanwise lines first, then the trailed.
-    ``shed`` False: of the spanwise lines the bound one (N1) alone."""
+    ``shed`` False: of the spanwise lines the bound one (N1) alone. The lattice's topology
+    (which corners and rings each segment takes) depends on the shapes only and is kept
+    (:func:`_lattice_topology`); the age and blade arrays returned are read-only."""
     nb, k1, e, _ = lines.shape
-    k = k1 - 1
+    t = _lattice_topology(nb, k1, e, bool(shed))
+    corners = np.asarray(lines, float).reshape(-1, 3)
+    rz = np.append(np.asarray(rings, float).ravel(), 0.0)  # the last entry: no ring
+    return corners[t.start], corners[t.end], rz[t.plus] - rz[t.minus], t.age1, t.age2, t.blade
+
+
+class _Topology(NamedTuple):
+    start: np.ndarray
+    end: np.ndarray
+    plus: np.ndarray
+    minus: np.ndarray
+    age1: np.ndarray
+    age2: np.ndarray
+    blade: np.ndarray
+
+
+@lru_cache(maxsize=32)
+def _lattice_topology(nb: int, k1: int, e: int, shed: bool) -> _Topology:
+    """Indices of (N1)-(N3) into the flattened lines (Nb, K+1, S+1) and rings (Nb, K, S)
+    (index Nb K S: no ring): a spanwise line k between corners (k, i) and (k, i+1) carries
+    G_ki - G_(k-1)i, a trailed line at edge i from age k to k+1 carries G_k(i-1) - G_ki."""
+    k, s = k1 - 1, e - 1
+    none = nb * k * s
+    n_span = k if shed else min(k, 1)
+    b, kk, i = np.meshgrid(np.arange(nb), np.arange(n_span), np.arange(s), indexing="ij")
+    corner = (b * k1 + kk) * e + i
+    ring = (b * k + kk) * s + i
+    span = (corner, corner + 1, ring, np.where(kk > 0, ring - s, none), kk, kk, b)
+    b, kk, i = np.meshgrid(np.arange(nb), np.arange(k), np.arange(e), indexing="ij")
+    corner = (b * k1 + kk) * e + i
+    ring = (b * k + kk) * s + i
+    trail = (corner, corner + e, np.where(i > 0, ring - 1, none), np.where(i < s, ring, none))
+    trail += (kk, kk + 1, b)
     parts = []
-    # (N1), (N2): spanwise lines k = 0..K-1 (0 alone without the shed lines)
-    spanwise = rings.copy()
-    spanwise[:, 1:] -= rings[:, :-1]
-    n_span = k if shed else 1
-    parts.append((lines[:, :n_span, :-1], lines[:, :n_span, 1:], spanwise[:, :n_span]))
-    # (N3): trailed, edge e from age k to k+1
-    padded = np.pad(rings, ((0, 0), (0, 0), (1, 1)))
-    trailed = padded[:, :, :-1] - padded[:, :, 1:]
-    parts.append((lines[:, :k], lines[:, 1:], trailed))
-    x1 = np.concatenate([p[0].reshape(-1, 3) for p in parts])
-    x2 = np.concatenate([p[1].reshape(-1, 3) for p in parts])
-    strength = np.concatenate([p[2].ravel() for p in parts])
-    blade = np.arange(nb)[:, None, None]
-    shapes = ((nb, n_span, e - 1), (nb, k, e))
-    ages = (np.arange(n_span)[None, :, None], np.arange(k)[None, :, None])
-    pairs = zip(ages, shapes, strict=True)
-    age1 = np.concatenate([np.broadcast_to(a, sh).ravel() for a, sh in pairs])
-    where = np.concatenate([np.broadcast_to(blade, sh).ravel() for sh in shapes])
-    age2 = age1 + np.r_[np.zeros(nb * n_span * (e - 1), int), np.ones(nb * k * e, int)]
-    return x1, x2, strength, age1, age2, where
+    for a, c in zip(span, trail, strict=True):
+        joined = np.concatenate([a.ravel(), c.ravel()]).astype(np.int64)
+        joined.setflags(write=False)
+        parts.append(joined)
+    return _Topology(*parts)
 
 
 def segments(state: RotorWakeState, settings: RotorWakeSettings):

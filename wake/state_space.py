@@ -201,7 +201,7 @@ class WakeBoundary:
         k, e = lines.shape[1] - 1, lines.shape[2]
         if rings.shape != (nb, k, e - 1):
             raise ValueError(f"rings must have shape {(nb, k, e - 1)}, got {rings.shape}")
-        if not np.allclose(lines[:, 0, -1], tip, rtol=0.0, atol=1e-9 * (1.0 + np.abs(tip).max())):
+        if not np.abs(lines[:, 0, -1] - tip).max() <= 1e-9 * (1.0 + np.abs(tip).max()):
             raise ValueError("the tips must be the lifting lines' tip edges, lines[:, 0, -1]")
         object.__setattr__(self, "lines", lines)
         object.__setattr__(self, "rings", rings)
