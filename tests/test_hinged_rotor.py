@@ -167,3 +167,16 @@ def test_what_hinge_coordinates_cannot_do_is_refused(change, words):
     rotor = build_rotor(design, case.flight, case.inflow, case.controls)
     with pytest.raises(ValueError, match=words):
         rotor.hinged_plant(36)
+
+
+def test_a_restored_plant_marches_as_before():
+    """A snapshot taken and restored gives the same loads at once and the same revolution
+    after (the trim's perturbed runs all start from one), bit for bit."""
+    case, rotor = uh60(20.0)
+    plant = rotor.plant(36)
+    plant.revolution()
+    snap, now = plant.snapshot(), plant.hub_loads()
+    first = plant.revolution()
+    plant.restore(snap)
+    assert plant.hub_loads().thrust == now.thrust
+    assert np.array_equal(plant.revolution(), first)

@@ -231,9 +231,12 @@ class HingedRotor:
         return copy, self.inflow.snapshot(), self.controls
 
     def restore(self, snap) -> None:
+        """Back to a :meth:`snapshot`; the loads are evaluated there again, so that
+        :meth:`airloads` and :meth:`hub_loads` describe the restored state."""
         state, inflow, self.controls = snap
-        self.state = HingedState(state.time, state.y.copy(), state.rate.copy(), state.air.copy())
+        y, air = state.y.copy(), state.air.copy()
         self.inflow.restore(inflow)
+        self.state = HingedState(state.time, y, self._evaluate(state.time, y, air), air)
         self._predict()
 
     # -- marching -------------------------------------------------------------------------
