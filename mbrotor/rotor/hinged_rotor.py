@@ -79,12 +79,25 @@ class HingedStrip:
 @dataclass
 class HingedState:
     """The plant between two steps: time, y (N_b, 4) = (q_1, q_2, qdot_1, qdot_2) per blade
-    (hinge order of the hub), its rate, the air velocity at the stations now (N_b n_s, 3)."""
+    (hinge order of the hub), its rate, the air velocity at the stations now and their
+    positions predicted a ``step`` on (N_b n_s, 3)."""
 
     time: float
     y: np.ndarray
     rate: np.ndarray
     air: np.ndarray
+    predicted: np.ndarray
+    step: float = 0.0  # the step the positions were predicted for
+
+    def copy(self) -> HingedState:
+        return HingedState(
+            self.time,
+            self.y.copy(),
+            self.rate.copy(),
+            self.air.copy(),
+            self.predicted.copy(),
+            self.step,
+        )
 
 
 class HingedRotor:
@@ -142,7 +155,6 @@ class HingedRotor:
             np.empty((n, 2, 3)),
         )
         self._hub = np.zeros(6)
-        self._predicted = np.empty((n, 3))
         self.free_stream: FreeStream | None = None
         self.last: Revolution | None = None
         self.revolutions = 0
@@ -226,18 +238,15 @@ class HingedRotor:
         self.step_wall, self.step_simulated = list(saved.step_wall), list(saved.step_simulated)
 
     def snapshot(self):
-        s = self.state
-        copy = HingedState(s.time, s.y.copy(), s.rate.copy(), s.air.copy())
-        return copy, self.inflow.snapshot(), self.controls
+        return self.state.copy(), self.inflow.snapshot(), self.controls
 
     def restore(self, snap) -> None:
         """Back to a :meth:`snapshot`; the loads are evaluated there again, so that
         :meth:`airloads` and :meth:`hub_loads` describe the restored state."""
         state, inflow, self.controls = snap
-        y, air = state.y.copy(), state.air.copy()
         self.inflow.restore(inflow)
-        self.state = HingedState(state.time, y, self._evaluate(state.time, y, air), air)
-        self._predict()
+        self.state = state.copy()
+        self._evaluate(state.time, self.state.y, self.state.air)  # the loads there
 
     # -- marching -------------------------------------------------------------------------
     def _pitch(self, times, h: float) -> np.ndarray:
@@ -278,10 +287,10 @@ class HingedRotor:
         )
         return rate
 
-    def _predict(self) -> None:
-        """Station positions one step on (for the air velocity at the step's end)."""
+    def _predict(self, h: float) -> None:
+        """Station positions one step ``h`` on (for the air velocity at the step's end); the
+        compiled step predicts them for a next step of its own length."""
         s = self.state
-        h = 2.0 * math.pi / self.speed / self.steps
         pitch = np.zeros((self.design.n_blades, 3))  # the stations lie on the pitch axis
         predicted_positions(
             self.speed * (s.time + h),
@@ -292,7 +301,7 @@ class HingedRotor:
             pitch,
             self._blade_data,
             self._station_data,
-            self._predicted,
+            s.predicted,
         )
 
     def _start(self) -> HingedState:
@@ -305,12 +314,14 @@ class HingedRotor:
         self.inflow.settle(self.airloads())  # every inflow object settles on the airloads
         air = self.inflow.air_velocity(positions, 0.0)
         rate = self._evaluate(0.0, y, air)
-        self.state = HingedState(0.0, y, rate, air)
-        self._predict()
+        h = 2.0 * math.pi / self.speed / self.steps
+        self.state = HingedState(0.0, y, rate, air, np.empty_like(air), h)
+        self._predict(h)
         return self.state
 
     def _evaluate_positions(self, t: float, y: np.ndarray) -> np.ndarray:
-        rate, out = np.zeros_like(y), np.empty_like(self._predicted)
+        rate = np.zeros_like(y)
+        out = np.empty((self.design.n_blades * self.n_stations, 3))
         pitch = np.zeros((self.design.n_blades, 3))  # the stations lie on the pitch axis
         predicted_positions(
             self.speed * t,
@@ -369,9 +380,13 @@ class HingedRotor:
     def step(self, h: float) -> None:
         """One RK4 step of length ``h`` with the inflow advanced after it (module text)."""
         s = self.state
+        if s.step != h:  # a changed step (the record step of a trim run): predict anew
+            s.step = h
+            self._predict(h)
         t_end = s.time + h
         apply_free_stream(self.inflow, self.free_stream, t_end)
-        air_end = self.inflow.air_velocity(self._predicted, t_end)
+        air_end = self.inflow.air_velocity(s.predicted, t_end)
+        predicted = np.empty_like(s.predicted)
         pitch = self._pitch([s.time, s.time + 0.5 * h, t_end], h)
         rate = s.rate.copy()
         y = rk4_step(
@@ -389,14 +404,14 @@ class HingedRotor:
             self._c81,
             self._out,
             self._hub,
-            self._predicted,
+            predicted,
         )
         if not np.all(np.isfinite(y)):
             raise DynamicsError(
                 f"the hinged rotor diverged in the step to t = {t_end:.6g} s (hinge angles "
                 "not finite)"
             )
-        self.state = HingedState(t_end, y, rate, air_end)
+        self.state = HingedState(t_end, y, rate, air_end, predicted, h)
 
     def revolution(self) -> np.ndarray:
         """March one revolution; the mean (thrust, rolling, pitching moment) over it."""
