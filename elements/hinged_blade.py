@@ -132,13 +132,13 @@ def matmul_into(a, b, out):  # pragma: no cover (numba)
 
 
 @njit(cache=True)
-def chain_kinematics(
-    hub_angle, speed, q, qd, pitch, points, axes, rot, origin, omega, v_o, jv, jw, a0, alpha0
-):  # pragma: no cover (numba)
-    """(HB-1)-(HB-4) of one blade: the body rotation ``rot`` (3, 3), the pitch point
-    ``origin``, ``omega``, ``v_o``, the qddot Jacobians ``jv``, ``jw`` (3, 2) and the bias
-    accelerations ``a0``, ``alpha0`` at qddot = 0; ``pitch`` = (theta, thetadot,
-    thetaddot)."""
+def chain_kinematics(hub_angle, speed, q, qd, pitch, points, axes):  # pragma: no cover
+    """(HB-1)-(HB-4) of one blade at hub azimuth ``hub_angle`` with hinge angles ``q``, rates
+    ``qd`` and ``pitch`` = (theta, thetadot, thetaddot): (rot (3, 3) the body rotation,
+    origin the pitch point O, omega, v_O, the qddot Jacobians jv, jw (3, 2), the bias
+    accelerations a0, alpha0 at qddot = 0)."""
+    rot, origin, omega, v_o = np.empty((3, 3)), np.empty(3), np.empty(3), np.empty(3)
+    jv, jw, a0, alpha0 = np.empty((3, 2)), np.empty((3, 2)), np.empty(3), np.empty(3)
     hub, r, c1, c2 = np.empty((3, 3)), np.empty((3, 3)), np.empty((3, 3)), np.empty((3, 3))
     z = np.zeros(3)
     z[2] = 1.0
@@ -202,6 +202,7 @@ def chain_kinematics(
     cross_into(w2, t2, t3)
     for i in range(3):
         a0[i] = acc[i] + t1[i] + t3[i]
+    return rot, origin, omega, v_o, jv, jw, a0, alpha0
 
 
 @njit(cache=True)

@@ -68,26 +68,9 @@ def uniform_blade(offset: float, order=("flap", "lag"), flap_spring=0.0, i_polar
 
 def accelerations(blade: HingedBlade, q, qd) -> np.ndarray:
     """qddot in vacuum at hub azimuth 0, pitch held at 0, springs included."""
-    rot, origin, omega, v_o = np.empty((3, 3)), np.empty(3), np.empty(3), np.empty(3)
-    jv, jw, a0, alpha0 = np.empty((3, 2)), np.empty((3, 2)), np.empty(3), np.empty(3)
     q, qd = np.asarray(q, float), np.asarray(qd, float)
-    chain_kinematics(
-        0.0,
-        OMEGA,
-        q,
-        qd,
-        np.zeros(3),
-        blade.points,
-        blade.axes,
-        rot,
-        origin,
-        omega,
-        v_o,
-        jv,
-        jw,
-        a0,
-        alpha0,
-    )
+    chain = chain_kinematics(0.0, OMEGA, q, qd, np.zeros(3), blade.points, blade.axes)
+    rot, origin, omega, v_o, jv, jw, a0, alpha0 = chain
     generalized = -blade.spring * q - blade.damping * qd
     qdd = np.empty(2)
     hinge_accelerations(
@@ -143,25 +126,9 @@ def test_a_flap_spring_adds_its_stiffness():
 def test_the_blade_at_rest_pulls_the_hub_with_its_centrifugal_force():
     offset = 0.37
     blade = uniform_blade(offset, i_polar=0.3)
-    rot, origin, omega, v_o = np.empty((3, 3)), np.empty(3), np.empty(3), np.empty(3)
-    jv, jw, a0, alpha0 = np.empty((3, 2)), np.empty((3, 2)), np.empty(3), np.empty(3)
-    chain_kinematics(
-        0.0,
-        OMEGA,
-        np.zeros(2),
-        np.zeros(2),
-        np.zeros(3),
-        blade.points,
-        blade.axes,
-        rot,
-        origin,
-        omega,
-        v_o,
-        jv,
-        jw,
-        a0,
-        alpha0,
-    )
+    zero = np.zeros(2)
+    chain = chain_kinematics(0.0, OMEGA, zero, zero, np.zeros(3), blade.points, blade.axes)
+    rot, origin, omega, v_o, jv, jw, a0, alpha0 = chain
     assert np.allclose(accelerations(blade, [0.0, 0.0], [0.0, 0.0]), 0.0, atol=1e-12)
     force, moment = np.empty(3), np.empty(3)
     inertial_load(blade.mass, rot, omega, a0, alpha0, force, moment)

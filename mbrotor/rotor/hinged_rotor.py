@@ -51,7 +51,7 @@ from mbrotor.aeroelastic.strip import BladeAirloads, SectionGeometry
 from mbrotor.model.section_table import section_from_values
 from mbrotor.rotor.description import FreeSpeed, RigidBlade
 from mbrotor.rotor.hubs import ArticulatedHub, blade_axes
-from mbrotor.rotor.trim import PlantState, RealTime, Revolution, apply_free_stream
+from mbrotor.rotor.trim import PlantState, Revolution, RotorPlant, apply_free_stream
 from mbrotor.solvers.integrate import DynamicsError
 
 #: Gauss points per interval of the section table in the blade's mass integral (HB-8)
@@ -100,7 +100,7 @@ class HingedState:
         )
 
 
-class HingedRotor:
+class HingedRotor(RotorPlant):
     """Rigid articulated blades in hinge coordinates with strip aerodynamics and an inflow
     (module text); marched per revolution like :class:`mbrotor.rotor.trim.CoupledRotor`."""
 
@@ -143,6 +143,7 @@ class HingedRotor:
             for mach, alpha, values in (table.grid(name),)
             for a in (np.ascontiguousarray(np.radians(alpha)), mach, values)
         )
+        self._rotor = (self._blade_data, self._station_data, self._air_data, self._c81)
         n = d.n_blades * self.n_stations
         self._out = (
             np.empty((n, 3)),
@@ -192,26 +193,9 @@ class HingedRotor:
             for s, b in zip(strips, rotor.blades, strict=True)
         ]
 
-    # -- the trim's interface ---------------------------------------------------------------
-    @property
-    def controls(self) -> Controls:
-        return self.input.controls
-
-    @controls.setter
-    def controls(self, value: Controls) -> None:
-        self.input.controls = value
-
-    def change_controls(self, value: Controls, revolutions: float = 0.0) -> None:
-        """New controls, ramped in over ``revolutions`` from now (0: at once)."""
-        period = 2.0 * math.pi / self.speed
-        self.input.ramp_to(value, self.state.time, revolutions * period)
-
+    # -- the trim's interface (controls, change_controls, real_time: RotorPlant) ------------
     def rotor_speed(self, step=None) -> float:
         return self.speed
-
-    @property
-    def real_time(self) -> RealTime | None:
-        return RealTime.of(self.step_wall, self.step_simulated)
 
     def checkpoint_state(self) -> PlantState:
         """Everything the plant carries from one revolution to the next (as
@@ -271,38 +255,15 @@ class HingedRotor:
     def _evaluate(self, t: float, y: np.ndarray, air: np.ndarray) -> np.ndarray:
         rate = np.empty_like(y)
         pitch = self._pitch([t], 0.0)[0]
-        evaluate(
-            self.speed * t,
-            self.speed,
-            y,
-            pitch,
-            air,
-            self._blade_data,
-            self._station_data,
-            self._air_data,
-            self._c81,
-            self._out,
-            rate,
-            self._hub,
-        )
+        evaluate(self.speed * t, self.speed, y, pitch, air, self._rotor, self._out, rate, self._hub)
         return rate
 
     def _predict(self, h: float) -> None:
         """Station positions one step ``h`` on (for the air velocity at the step's end); the
         compiled step predicts them for a next step of its own length."""
         s = self.state
-        pitch = np.zeros((self.design.n_blades, 3))  # the stations lie on the pitch axis
-        predicted_positions(
-            self.speed * (s.time + h),
-            self.speed,
-            s.y,
-            s.rate,
-            h,
-            pitch,
-            self._blade_data,
-            self._station_data,
-            s.predicted,
-        )
+        predicted_positions(self.speed * (s.time + h), self.speed, s.y, s.rate, h,
+                            self._blade_data, self._station_data[0], s.predicted)  # fmt: skip
 
     def _start(self) -> HingedState:
         """Hinges at rest at zero (the blade's centrifugal equilibrium without flap spring
@@ -322,18 +283,8 @@ class HingedRotor:
     def _evaluate_positions(self, t: float, y: np.ndarray) -> np.ndarray:
         rate = np.zeros_like(y)
         out = np.empty((self.design.n_blades * self.n_stations, 3))
-        pitch = np.zeros((self.design.n_blades, 3))  # the stations lie on the pitch axis
-        predicted_positions(
-            self.speed * t,
-            self.speed,
-            y,
-            rate,
-            0.0,
-            pitch,
-            self._blade_data,
-            self._station_data,
-            out,
-        )
+        predicted_positions(self.speed * t, self.speed, y, rate, 0.0, self._blade_data,
+                            self._station_data[0], out)  # fmt: skip
         return out
 
     def airloads(self) -> list[BladeAirloads]:
@@ -389,23 +340,8 @@ class HingedRotor:
         predicted = np.empty_like(s.predicted)
         pitch = self._pitch([s.time, s.time + 0.5 * h, t_end], h)
         rate = s.rate.copy()
-        y = rk4_step(
-            s.time,
-            h,
-            self.speed,
-            s.y,
-            rate,
-            pitch,
-            s.air,
-            air_end,
-            self._blade_data,
-            self._station_data,
-            self._air_data,
-            self._c81,
-            self._out,
-            self._hub,
-            predicted,
-        )
+        work = (self._out, self._hub, predicted)
+        y = rk4_step(s.time, h, self.speed, s.y, rate, pitch, (s.air, air_end), self._rotor, work)
         if not np.all(np.isfinite(y)):
             raise DynamicsError(
                 f"the hinged rotor diverged in the step to t = {t_end:.6g} s (hinge angles "
@@ -437,12 +373,7 @@ class HingedRotor:
             self.step_wall.append(now - tick)
             self.step_simulated.append(h)
             tick = now
-        self.last = record
-        self.revolutions += 1
-        mean = record.mean()
-        if self.observer is not None:
-            self.observer(self, mean)
-        return mean
+        return self._revolution_marched(record)
 
     def joint_angles(self, step: HingedState | None = None) -> np.ndarray:
         """The angles (rad) of every blade's hinges (the hub's order) and pitch bearing, blade
@@ -460,19 +391,9 @@ class HingedRotor:
         nb, s = d.n_blades, self.state
         tips = np.stack([d.radius * _span(d, k) for k in range(nb)])
         out = np.empty((nb, 1, 3))
-        zero, pitch = np.zeros_like(s.y), np.zeros((nb, 3))
-        reference = (np.ascontiguousarray(tips[:, None, :]),)
-        predicted_positions(
-            self.speed * s.time,
-            self.speed,
-            s.y,
-            zero,
-            0.0,
-            pitch,
-            self._blade_data,
-            reference,
-            out.reshape(nb, 3),
-        )
+        reference, rest = tips[:, None, :].copy(), np.zeros_like(s.y)
+        predicted_positions(self.speed * s.time, self.speed, s.y, rest, 0.0, self._blade_data,
+                            reference, out.reshape(nb, 3))  # fmt: skip
         c, sn = math.cos(psi), math.sin(psi)
         back = np.array([[c, sn, 0.0], [-sn, c, 0.0], [0.0, 0.0, 1.0]])  # R_z(-psi)
         result = np.zeros((nb, 3))

@@ -115,7 +115,41 @@ class PlantState:
     step_simulated: list
 
 
-class CoupledRotor:
+class RotorPlant:
+    """What every plant the trim drives shares: the control input ``input`` its blades read,
+    the nominal speed ``speed``, the state now (``state.time``), and the wall and simulated
+    time of every step (``step_wall``, ``step_simulated``) for :attr:`real_time`."""
+
+    @property
+    def controls(self) -> Controls:
+        return self.input.controls
+
+    @controls.setter
+    def controls(self, value: Controls) -> None:
+        self.input.controls = value
+
+    def change_controls(self, value: Controls, revolutions: float = 0.0) -> None:
+        """New controls, ramped in over ``revolutions`` from now (0: at once)."""
+        period = 2.0 * math.pi / self.speed
+        self.input.ramp_to(value, self.state.time, revolutions * period)
+
+    @property
+    def real_time(self) -> RealTime | None:
+        """The real-time ratio of every step marched so far (None before the first)."""
+        return RealTime.of(self.step_wall, self.step_simulated)
+
+    def _revolution_marched(self, record: Revolution) -> np.ndarray:
+        """Keep a marched revolution's record, count it, tell the observer its mean (T, roll,
+        pitch), and return that."""
+        self.last = record
+        self.revolutions += 1
+        mean = record.mean()
+        if self.observer is not None:
+            self.observer(self, mean)
+        return mean
+
+
+class CoupledRotor(RotorPlant):
     """Structure, strip aerodynamics and inflow of one rotor, marched per revolution; the wall
     and simulated time of every step are kept for :attr:`real_time`."""
 
@@ -147,19 +181,6 @@ class CoupledRotor:
         # step_observer(plant, step, hub loads, blade airloads) after each step
         self.step_observer = None
 
-    @property
-    def controls(self) -> Controls:
-        return self.input.controls
-
-    @controls.setter
-    def controls(self, value: Controls) -> None:
-        self.input.controls = value
-
-    def change_controls(self, value: Controls, revolutions: float = 0.0) -> None:
-        """New controls, ramped in over ``revolutions`` from now (0: at once)."""
-        period = 2.0 * math.pi / self.speed
-        self.input.ramp_to(value, self.state.time, revolutions * period)
-
     def rotor_speed(self, step: DynamicState | None = None) -> float:
         """The hub's speed about the shaft (rad/s): the prescribed one, or the free one."""
         if self.ground is None:
@@ -181,11 +202,6 @@ class CoupledRotor:
 
     def _apply_free_stream(self, time: float) -> None:
         apply_free_stream(self.inflow, self.free_stream, time)
-
-    @property
-    def real_time(self) -> RealTime | None:
-        """The real-time ratio of every step marched so far (None before the first)."""
-        return RealTime.of(self.step_wall, self.step_simulated)
 
     def snapshot(self):
         return self.state, self.inflow.snapshot(), self.controls, self.aero.snapshot()
@@ -272,12 +288,7 @@ class CoupledRotor:
 
         t_end = self.state.time + period
         self.state = integrate(self.model, t_end, dt, self.options, self.state, on_step)
-        self.last = record
-        self.revolutions += 1
-        mean = record.mean()
-        if self.observer is not None:
-            self.observer(self, mean)
-        return mean
+        return self._revolution_marched(record)
 
 
 @dataclass(frozen=True)
