@@ -18,6 +18,7 @@ import numpy as np
 import pytest
 
 from aero.airfoil import LinearAirfoil
+from elements.joints import DamperTable
 from mbrotor.aeroelastic.gusts import FreeStream, Gust
 from mbrotor.rotor.builder import build_rotor
 from mbrotor.rotor.description import FreeSpeed, LeishmanBeddoes
@@ -180,3 +181,63 @@ def test_a_restored_plant_marches_as_before():
     plant.restore(snap)
     assert plant.hub_loads().thrust == now.thrust
     assert np.array_equal(plant.revolution(), first)
+
+
+@pytest.mark.parametrize(
+    "hub_change",
+    [
+        {"order": "lag-flap"},
+        {"lag_damper": 0.0, "lag_damper_table": DamperTable(
+            np.array([-1.0, -0.05, 0.0, 0.05, 1.0]),
+            np.array([-2.0e4, -3.0e3, 0.0, 3.0e3, 2.0e4]))},
+    ],
+    ids=["lag-flap", "nonlinear-damper"],
+)  # fmt: skip
+def test_hinge_order_and_a_damper_table_agree_with_the_beam(hub_change):
+    """The chain the other way round (lag hinge inboard), and a nonlinear lag damper (a
+    dissipative table), at 20 m/s against the stiff-beam blades (module text)."""
+    results = []
+    for formulation, steps in (("hinge-coordinates", 36), ("stiff-beam", 72)):
+        case, rotor = uh60(20.0, formulation)
+        design = dataclasses.replace(
+            case.design, hub=dataclasses.replace(case.design.hub, **hub_change)
+        )
+        rotor = build_rotor(design, case.flight, case.inflow, case.controls)
+        rotor.controls.controls = rotor.controls.controls.with_vector(np.radians(CONTROLS_DEG))
+        plant = rotor.plant(steps, case.analysis.options)
+        flap, lag = rotor.joints_of("flap")[0], rotor.joints_of("lag")[0]
+        results.append(
+            last_revolution(
+                plant,
+                lambda p, s, flap=flap: p.joint_angles(s)[flap],
+                lambda p, s, lag=lag: p.joint_angles(s)[lag],
+            )
+        )
+    (loads, beta, zeta), (loads_ref, beta_ref, zeta_ref) = results
+    assert loads[0] == pytest.approx(loads_ref[0], rel=0.005)
+    assert np.allclose(beta, beta_ref, atol=0.02)
+    assert zeta == pytest.approx(zeta_ref, abs=0.05)
+
+
+def test_precone_without_a_flap_spring_changes_only_the_hinge_angle():
+    """With no flap spring a precone only moves the flap hinge's zero: the blade cones to the
+    same absolute angle and carries the same loads (to the precone's second order: the hinge
+    point sits e (1 - cos beta_p) inboard). Checked in hinge coordinates alone: the beam
+    model's steady start on a coned articulated hub stands the blade up (flap 92 deg), a
+    limitation of that start noted in docs/theory/hinged_blade.md."""
+    results = []
+    for precone in (0.0, math.radians(2.0)):
+        case, rotor = uh60(20.0)
+        design = dataclasses.replace(
+            case.design, hub=dataclasses.replace(case.design.hub, precone=precone)
+        )
+        rotor = build_rotor(design, case.flight, case.inflow, case.controls)
+        rotor.controls.controls = rotor.controls.controls.with_vector(np.radians(CONTROLS_DEG))
+        plant = rotor.plant(36)
+        loads, beta, _ = last_revolution(
+            plant, lambda p, s: p.hinge_angles("flap")[0], lambda p, s: p.hinge_angles("lag")[0]
+        )
+        results.append((loads, beta + np.array([math.degrees(precone), 0.0, 0.0])))
+    (loads, beta), (loads_coned, beta_coned) = results
+    assert loads_coned[0] == pytest.approx(loads[0], rel=5e-4)
+    assert np.allclose(beta_coned, beta, atol=0.005)
