@@ -187,15 +187,16 @@ def test_a_restored_plant_marches_as_before():
     "hub_change",
     [
         {"order": "lag-flap"},
+        {"order": "lag-flap", "precone": math.radians(2.0)},
         {"lag_damper": 0.0, "lag_damper_table": DamperTable(
             np.array([-1.0, -0.05, 0.0, 0.05, 1.0]),
             np.array([-2.0e4, -3.0e3, 0.0, 3.0e3, 2.0e4]))},
     ],
-    ids=["lag-flap", "nonlinear-damper"],
+    ids=["lag-flap", "lag-flap-precone", "nonlinear-damper"],
 )  # fmt: skip
-def test_hinge_order_and_a_damper_table_agree_with_the_beam(hub_change):
-    """The chain the other way round (lag hinge inboard), and a nonlinear lag damper (a
-    dissipative table), at 20 m/s against the stiff-beam blades (module text)."""
+def test_hinge_order_precone_and_a_damper_table_agree_with_the_beam(hub_change):
+    """The chain the other way round (lag hinge inboard), on a coned hub, and a nonlinear lag
+    damper (a dissipative table), at 20 m/s against the stiff-beam blades (module text)."""
     results = []
     for formulation, steps in (("hinge-coordinates", 36), ("stiff-beam", 72)):
         case, rotor = uh60(20.0, formulation)
@@ -222,9 +223,7 @@ def test_hinge_order_and_a_damper_table_agree_with_the_beam(hub_change):
 def test_precone_without_a_flap_spring_changes_only_the_hinge_angle():
     """With no flap spring a precone only moves the flap hinge's zero: the blade cones to the
     same absolute angle and carries the same loads (to the precone's second order: the hinge
-    point sits e (1 - cos beta_p) inboard). Checked in hinge coordinates alone: the beam
-    model's steady start on a coned articulated hub stands the blade up (flap 92 deg), a
-    limitation of that start noted in docs/theory/hinged_blade.md."""
+    point sits e (1 - cos beta_p) inboard)."""
     results = []
     for precone in (0.0, math.radians(2.0)):
         case, rotor = uh60(20.0)

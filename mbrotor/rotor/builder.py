@@ -103,11 +103,18 @@ class Rotor:
 
     def start(self) -> DynamicState:
         """Initial condition: the steady rotating state of the structure alone (the
-        aerodynamic loads then act from the first step), the inflow states settled under
-        the blades' loads at that state."""
+        aerodynamic loads then act from the first step; an articulated hub's hinges held
+        while the speed rises and let go at speed, :func:`_held_hinges`), the inflow states
+        settled under the blades' loads at that state."""
         model, frame = self.model, self.frame
+        hinges = self.joints_of("flap") + self.joints_of("lag")
         with model.without_beam_loads(), _held_shaft(model, self.ground):
-            state = steady_state(model, frame)
+            if hinges:  # held while the speed rises, then let go at speed (module text)
+                with _held_hinges(model, hinges):
+                    state = steady_state(model, frame)
+                state = steady_state(model, frame, state, frame.speed)
+            else:
+                state = steady_state(model, frame)
         start = initial_conditions(model, state, rotating_motion(model, state, frame).velocity)
         airloads = self.aero.airloads(model, start.state, start.motion, 0.0)
         self.inflow.settle(airloads)
@@ -305,6 +312,32 @@ def _held_shaft(model: Model, ground: int | None):
 
 #: torsional stiffness (N m/rad) that holds a free shaft while the start is found
 HELD_SHAFT_STIFFNESS = 1e6
+
+
+@contextlib.contextmanager
+def _held_hinges(model: Model, hinges: Sequence[int]):
+    """The flap and lag hinges (indices into the model's revolute joints) held at their
+    reference angle by stiff springs while the steady start raises the speed: a hinge without
+    a spring has no equilibrium at rest, and on a coned hub the first Newton steps at speed
+    would swing the blade past the vertical to the equilibrium standing up the shaft (flap
+    92 deg, found with precone 2 deg)."""
+    revolute = [i for i, j in enumerate(model.joints) if isinstance(j, RevoluteJoint)]
+    saved = {revolute[h]: model.joints[revolute[h]] for h in hinges}
+    for k, joint in saved.items():
+        model.joints[k] = dataclasses.replace(
+            joint, stiffness=HELD_HINGE_STIFFNESS, rest_angle=None
+        )
+    model._assembler = None  # the joint groups carry the joint parameters
+    try:
+        yield
+    finally:
+        for k, joint in saved.items():
+            model.joints[k] = joint
+        model._assembler = None
+
+
+#: torsional stiffness (N m/rad) that holds the hinges while the start raises the speed
+HELD_HINGE_STIFFNESS = 1e7
 
 
 def _free_shaft(model: Model, shaft: FreeSpeed, ground: int) -> None:
