@@ -339,3 +339,13 @@ def test_glauert_gradient_is_tan_half_skew_with_more_inflow_aft():
     assert got == pytest.approx([lam0 * (1 + kappa), lam0 * (1 - kappa), lam0])
     hover = Flight(omega=20.0, radius=5.0, rho=1.2)
     assert model.induced_velocity([lam0], r, psi, hover) == pytest.approx([lam0] * 3)
+
+
+@pytest.mark.parametrize("x_skew", [0.0, 0.3, 1.0])
+def test_the_closed_form_gain_solve_is_the_matrix_solve(x_skew):
+    """Pitt-Peters' L(X)^-1 lambda in closed form against the 3 x 3 solve of (I11)."""
+    from aero.inflow.pitt_peters import gain_matrix, solve_gain
+
+    lam = np.array([0.05, -0.01, 0.02])
+    expected = np.linalg.solve(gain_matrix(x_skew), lam)
+    assert solve_gain(x_skew, lam) == pytest.approx(expected, rel=1e-13, abs=1e-16)

@@ -84,7 +84,14 @@ def hub_loads(
         on_hub -= internal[:6] if hub == a else internal[6:]
     force = on_hub[:3]
     moment = on_hub[3:] + np.cross(x[hub] - centre, force)
-    f, mh = axes.T @ force, axes.T @ moment
+    return resolved_hub_loads(force, moment, axes, speed)
+
+
+def resolved_hub_loads(force, moment, axes: np.ndarray, speed: float) -> HubLoads:
+    """:class:`HubLoads` of the force and moment (about the hub centre, inertial components)
+    the rotor puts on the hub, resolved in the hub frame ``axes`` (columns) with the HART II
+    signs of the module text; ``speed`` Omega for the power."""
+    f, mh = axes.T @ np.asarray(force, float), axes.T @ np.asarray(moment, float)
     torque = -float(mh[2])
     return HubLoads(
         thrust=float(f[2]),

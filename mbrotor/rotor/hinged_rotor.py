@@ -45,9 +45,9 @@ from mbrotor.aeroelastic.hinged_strip import (
     rk4_step,
     stage_pitch,
 )
-from mbrotor.aeroelastic.hub_loads import HubLoads
+from mbrotor.aeroelastic.hub_loads import HubLoads, resolved_hub_loads
 from mbrotor.aeroelastic.stations import StationKinematics
-from mbrotor.aeroelastic.strip import BladeAirloads, SectionGeometry
+from mbrotor.aeroelastic.strip import BladeAirloads
 from mbrotor.model.section_table import section_from_values
 from mbrotor.rotor.description import FreeSpeed, RigidBlade
 from mbrotor.rotor.hubs import ArticulatedHub, blade_axes
@@ -56,24 +56,6 @@ from mbrotor.solvers.integrate import DynamicsError
 
 #: Gauss points per interval of the section table in the blade's mass integral (HB-8)
 MASS_GAUSS_POINTS = 6
-
-
-@dataclass(frozen=True)
-class StripWidths:
-    """What the inflow and wake adapters read of a blade's stations: widths, arclengths."""
-
-    width: np.ndarray
-    arclength: np.ndarray
-
-
-@dataclass(frozen=True)
-class HingedStrip:
-    """One blade's lifting line as the inflow adapters see it (``blade`` of a
-    :class:`BladeAirloads`): its stations, section geometry and air."""
-
-    stations: StripWidths
-    geometry: SectionGeometry
-    air: object
 
 
 @dataclass
@@ -188,10 +170,7 @@ class HingedRotor(RotorPlant):
             np.tile(np.asarray(geometry.chord, float), stack),
             np.tile(np.asarray(geometry.offset, float), stack),
         )
-        self.strips = [
-            HingedStrip(StripWidths(s.width, s.arclength), b.geometry, rotor.flight.air)
-            for s, b in zip(strips, rotor.blades, strict=True)
-        ]
+        self.strips = rotor.blades  # their stations, geometry and air, as the adapters read
 
     # -- the trim's interface (controls, change_controls, real_time: RotorPlant) ------------
     def rotor_speed(self, step=None) -> float:
@@ -258,18 +237,26 @@ class HingedRotor(RotorPlant):
         evaluate(self.speed * t, self.speed, y, pitch, air, self._rotor, self._out, rate, self._hub)
         return rate
 
+    def _positions(self, time: float, y, rate, h: float, reference, out=None) -> np.ndarray:
+        """Positions (N_b n, 3) of points on the pitch axes (``reference`` (N_b, n, 3) at
+        t = 0) at ``time`` + ``h``, the hinge angles predicted a step ``h`` on from ``y`` and
+        ``rate`` (h = 0: where they are); into ``out`` if given."""
+        out = np.empty((reference.shape[0] * reference.shape[1], 3)) if out is None else out
+        hub_angle = self.speed * (time + h)
+        predicted_positions(hub_angle, self.speed, y, rate, h, self._blade_data, reference, out)
+        return out
+
     def _predict(self, h: float) -> None:
         """Station positions one step ``h`` on (for the air velocity at the step's end); the
         compiled step predicts them for a next step of its own length."""
         s = self.state
-        predicted_positions(self.speed * (s.time + h), self.speed, s.y, s.rate, h,
-                            self._blade_data, self._station_data[0], s.predicted)  # fmt: skip
+        self._positions(s.time, s.y, s.rate, h, self._station_data[0], s.predicted)
 
     def _start(self) -> HingedState:
         """Hinges at rest at zero (the blade's centrifugal equilibrium without flap spring
         preload), the inflow settled under the blades' loads there."""
         y = np.zeros((self.design.n_blades, 4))
-        positions = self._evaluate_positions(0.0, y)
+        positions = self._positions(0.0, y, y, 0.0, self._station_data[0])
         air = self.inflow.air_velocity(positions, 0.0)
         self._evaluate(0.0, y, air)
         self.inflow.settle(self.airloads())  # every inflow object settles on the airloads
@@ -279,13 +266,6 @@ class HingedRotor(RotorPlant):
         self.state = HingedState(0.0, y, rate, air, np.empty_like(air), h)
         self._predict(h)
         return self.state
-
-    def _evaluate_positions(self, t: float, y: np.ndarray) -> np.ndarray:
-        rate = np.zeros_like(y)
-        out = np.empty((self.design.n_blades * self.n_stations, 3))
-        predicted_positions(self.speed * t, self.speed, y, rate, 0.0, self._blade_data,
-                            self._station_data[0], out)  # fmt: skip
-        return out
 
     def airloads(self) -> list[BladeAirloads]:
         """The blades' section loads at the last evaluation (the state now)."""
@@ -313,20 +293,8 @@ class HingedRotor(RotorPlant):
 
     def hub_loads(self) -> HubLoads:
         """The loads on the hub at the last evaluation (HART II signs, as
-        :func:`mbrotor.aeroelastic.hub_loads.hub_loads`)."""
-        f, m = self._hub[:3].copy(), self._hub[3:].copy()
-        torque = -float(m[2])
-        return HubLoads(
-            float(f[2]),
-            float(f[0]),
-            float(f[1]),
-            -float(m[0]),
-            float(m[1]),
-            torque,
-            torque * self.speed,
-            f,
-            m,
-        )
+        :func:`mbrotor.aeroelastic.hub_loads.hub_loads` gives them for the beam model)."""
+        return resolved_hub_loads(self._hub[:3], self._hub[3:], np.eye(3), self.speed)
 
     def step(self, h: float) -> None:
         """One RK4 step of length ``h`` with the inflow advanced after it (module text)."""
@@ -390,16 +358,13 @@ class HingedRotor(RotorPlant):
         d = self.design
         nb, s = d.n_blades, self.state
         tips = np.stack([d.radius * _span(d, k) for k in range(nb)])
-        out = np.empty((nb, 1, 3))
-        reference, rest = tips[:, None, :].copy(), np.zeros_like(s.y)
-        predicted_positions(self.speed * s.time, self.speed, s.y, rest, 0.0, self._blade_data,
-                            reference, out.reshape(nb, 3))  # fmt: skip
+        out = self._positions(s.time, s.y, s.y, 0.0, tips[:, None, :].copy())
         c, sn = math.cos(psi), math.sin(psi)
         back = np.array([[c, sn, 0.0], [-sn, c, 0.0], [0.0, 0.0, 1.0]])  # R_z(-psi)
         result = np.zeros((nb, 3))
         for k in range(nb):
             lead, normal = blade_axes(_span(d, k))
-            delta = back @ out[k, 0] - tips[k]
+            delta = back @ out[k] - tips[k]
             result[k, :2] = delta @ normal, delta @ lead
         return result
 

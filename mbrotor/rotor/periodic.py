@@ -1,5 +1,5 @@
 """The periodic state of a rotor marched at fixed controls, by vector extrapolation of its
-revolution-start states (docs/theory/trim.md, "Periodic start").
+revolution-start states (docs/theory/coupling.md, "Periodic start").
 
 At fixed controls a rotor's state at the start of revolution j, x_j, follows a map
 x_(j+1) = F(x_j) whose fixed point x* is the periodic response. Near it
