@@ -47,6 +47,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -229,6 +230,8 @@ class Chen:
     """
 
     n_states: int = 3
+    #: how the states turn with the rotor (mbrotor.aeroelastic.marching_state)
+    state_layout: ClassVar[str] = "harmonics"
     apparent_mass_factor: float = 1.0
 
     def __post_init__(self) -> None:

@@ -178,6 +178,8 @@ class UniformMomentum:
     """One state, the uniform induced inflow lambda_0; steady value from momentum theory."""
 
     n_states: ClassVar[int] = 1
+    #: how the states turn with the rotor (mbrotor.aeroelastic.marching_state)
+    state_layout: ClassVar[str] = "scalar"
 
     def initial_states(
         self, loading: RotorLoading | None = None, flight: Flight | None = None

@@ -92,6 +92,8 @@ class PittPeters:
     """Pitt-Peters 3-state inflow, skew chi limited to [0, 90 deg] (X <= 1)."""
 
     n_states: ClassVar[int] = 3
+    #: how the states turn with the rotor (mbrotor.aeroelastic.marching_state)
+    state_layout: ClassVar[str] = "harmonics"
 
     def skew_parameter(self, chi: float) -> float:
         """X = tan(chi / 2) with chi clipped to 90 deg (I13)."""

@@ -29,6 +29,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from aero.inflow import Flight, InflowModel, RotorLoading
+from mbrotor.aeroelastic.marching_state import MapGroup, by_name
 from mbrotor.aeroelastic.strip import BladeAirloads
 
 _IDENTITY = np.eye(3)
@@ -71,6 +72,23 @@ class RotorInflow:
     def restore(self, snap) -> None:
         states, self.previous_loading, self.time, self.rate = snap
         self.states = states.copy()
+
+    def map_groups(self) -> list[MapGroup]:
+        """The states as the memory between steps (:mod:`mbrotor.aeroelastic.marching_state`),
+        of the model's ``state_layout`` (None where it states none)."""
+        if not self.states.size:
+            return []
+        kind = getattr(self.model, "state_layout", None)
+        return [MapGroup("inflow states", self.states, kind=kind)]
+
+    def set_map_groups(self, groups, loading: RotorLoading) -> None:
+        """Take up :meth:`map_groups`' states at the same time, under the disk ``loading``
+        of the blades now (the loading and rate of the next step)."""
+        if not self.states.size:
+            return
+        self.states = by_name(groups)["inflow states"].copy()
+        self.previous_loading = loading
+        self.rate = np.asarray(self.model.state_derivative(self.states, loading, self.flight))
 
     def disk_coordinates(self, position: np.ndarray):
         """(r_bar, psi) of points (n, 3) on the rotor disk."""

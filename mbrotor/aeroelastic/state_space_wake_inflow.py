@@ -45,6 +45,7 @@ import numpy as np
 
 from aero.inflow import Flight
 from aero.inflow.momentum import glauert_inflow
+from mbrotor.aeroelastic.marching_state import MapGroup, by_name
 from mbrotor.aeroelastic.strip import BladeAirloads
 from mbrotor.aeroelastic.wake_inflow import WakeDivergence, consistent_circulation, lifting_lines
 from wake.rotor_wake import carried_lines, ring_influence, segment_distances, tip_strength, turned
@@ -54,6 +55,7 @@ from wake.state_space import (
     check_step,
     helical_start,
     induced,
+    pack,
     state_derivative,
     step,
     unpack,
@@ -161,6 +163,30 @@ class StateSpaceWakeInflow:
         self.x, self.boundary = x, self._boundary(self.wake_time, self.records)
         self.rate = state_derivative(self.wake_time, x, self.boundary, s)
         if s.near_steps:
+            self._influence(points, normals)
+
+    def map_groups(self) -> list[MapGroup]:
+        """The wake's memory between steps (:mod:`mbrotor.aeroelastic.marching_state`): the
+        markers and their circulation, and the kept lifting lines and bound circulations."""
+        markers, gamma = unpack(self.x, self.settings)
+        return [
+            MapGroup("wake markers", markers, per_blade=True, kind="vector"),
+            MapGroup("wake circulation", gamma, per_blade=True),
+            MapGroup("near-wake lines", np.stack([r[1] for r in self.records], 1), True, "vector"),
+            MapGroup("near-wake circulation", np.stack([r[2] for r in self.records], 1), True),
+        ]
+
+    def set_map_groups(self, groups, airloads: Sequence[BladeAirloads]) -> None:
+        """Take up :meth:`map_groups`' arrays at the same time; the boundary, its rate and the
+        near wake's (C1) matrix follow from them and the blades' loads now (``airloads``)."""
+        g = by_name(groups)
+        self.x = pack(g["wake markers"], g["wake circulation"])
+        lines, bound = g["near-wake lines"], g["near-wake circulation"]
+        self.records = tuple((r[0], lines[:, k], bound[:, k]) for k, r in enumerate(self.records))
+        self.boundary = self._boundary(self.wake_time, self.records)
+        self.rate = state_derivative(self.wake_time, self.x, self.boundary, self.settings)
+        if self.settings.near_steps:
+            _, _, points, normals = lifting_lines(airloads)
             self._influence(points, normals)
 
     # -- wake-specific ----------------------------------------------------------------

@@ -46,6 +46,7 @@ from mbrotor.aeroelastic.hinged_strip import (
     stage_pitch,
 )
 from mbrotor.aeroelastic.hub_loads import HubLoads, resolved_hub_loads
+from mbrotor.aeroelastic.marching_state import MapGroup, by_name
 from mbrotor.aeroelastic.stations import StationKinematics
 from mbrotor.aeroelastic.strip import BladeAirloads
 from mbrotor.model.section_table import section_from_values
@@ -317,19 +318,50 @@ class HingedRotor(RotorPlant):
             )
         self.state = HingedState(t_end, y, rate, air_end, predicted, h)
 
+    def march_step(self, h: float) -> list[BladeAirloads] | None:
+        """:meth:`step`, then the inflow advanced over it; the blades' airloads where a wake
+        read them (None for a finite-state model, which reads the disk loading)."""
+        self.step(h)
+        if hasattr(self.inflow, "advance_loading"):
+            self.inflow.advance_loading(self._loading(), h)
+            return None
+        airloads = self.airloads()
+        self.inflow.advance(airloads, h)
+        return airloads
+
+    # -- the marching scheme's memory (mbrotor.aeroelastic.marching_state) ----------------
+    def map_groups(self) -> list[MapGroup]:
+        """The hinge angles and rates (N_b, 4), the air velocity sampled at the stations for
+        the next step (N_b, n_s, 3), and the inflow's groups."""
+        nb, s = self.design.n_blades, self.state
+        if not hasattr(self.inflow, "map_groups"):
+            raise TypeError(f"the inflow {type(self.inflow).__name__} offers no map groups")
+        return [
+            MapGroup("hinge angles and rates", s.y, per_blade=True),
+            MapGroup("air at the stations", s.air.reshape(nb, -1, 3), True, "vector"),
+            *self.inflow.map_groups(),
+        ]
+
+    def set_map_groups(self, groups) -> None:
+        """Take up :meth:`map_groups`' arrays at the state's time: the rate, the predicted
+        positions, the loads and the inflow's derived data follow from them."""
+        values, s = by_name(groups), self.state
+        s.y = values["hinge angles and rates"].copy()
+        s.air = values["air at the stations"].reshape(s.air.shape).copy()
+        s.rate = self._evaluate(s.time, s.y, s.air)
+        self._predict(s.step)
+        if hasattr(self.inflow, "advance_loading"):
+            self.inflow.set_map_groups(groups, self._loading())
+        else:
+            self.inflow.set_map_groups(groups, self.airloads())
+
     def revolution(self) -> np.ndarray:
         """March one revolution; the mean (thrust, rolling, pitching moment) over it."""
         h = 2.0 * math.pi / self.speed / self.steps
         record = Revolution()
         tick = _time.perf_counter()
         for _ in range(self.steps):
-            self.step(h)
-            airloads = None
-            if hasattr(self.inflow, "advance_loading"):  # a finite-state model: the disk loading
-                self.inflow.advance_loading(self._loading(), h)
-            else:  # a wake reads the lifting lines
-                airloads = self.airloads()
-                self.inflow.advance(airloads, h)
+            airloads = self.march_step(h)
             loads = self.hub_loads()
             record.time.append(self.state.time)
             record.steps.append(h)

@@ -1,0 +1,214 @@
+"""The linearized marching scheme of a rotor (mbrotor.rotor.linear_map,
+docs/theory/linear_map.md), on the UH-60-like rotor of validation/uh60 in hinge coordinates.
+
+References: the rotating flap and lag frequencies of a hinged blade (Johnson, Helicopter
+Theory, 1980, Sec. 9.3-9.4); the quasi-steady flap damping of a hinged blade (Johnson 1980,
+Sec. 5.2, the Lock number written out with the hinge offset); the reactionless mode of
+multiblade coordinates (Johnson 1980, Sec. 8.4), which finite-state inflow of harmonics 0 and
+1 does not see; the nonlinear march itself for the symmetries (fixed points, a disturbance marched).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from aero.inflow import PittPeters
+from mbrotor.aeroelastic.marching_state import (
+    MapGroup,
+    flatten,
+    relabelled,
+    turned_groups,
+    with_values,
+)
+from mbrotor.io.rotor_case import parse_rotor_case
+from mbrotor.rotor.builder import build_rotor
+from mbrotor.rotor.linear_map import linear_map
+from validation.uh60.rotor import HOVER, Condition, case_for
+
+STEPS = 36
+BLADE_MASS = 128.0  # kg, uniform from the hinge to the tip (hover.toml)
+
+
+def hover_plant(model="pitt_peters", theta0=6.82, density=None, revolutions=8, wake_age=None):
+    case = case_for(Condition(model=model, theta0_deg=theta0, trim=False))
+    if density is not None:
+        text = HOVER.read_text().replace("density = 1.225", f"density = {density!r}")
+        text = text.replace("theta0_deg = 8.0", f"theta0_deg = {theta0!r}")
+        case = parse_rotor_case(text, HOVER)
+    inflow = case.inflow
+    if wake_age is not None:
+        inflow = dataclasses.replace(inflow, wake_age=wake_age)
+    rotor = build_rotor(case.design, case.flight, inflow, case.controls)
+    plant = rotor.plant(STEPS)
+    for _ in range(revolutions):
+        plant.revolution()
+    return case, plant
+
+
+def own_blade(lm):
+    """The hinge block's differential part (4 blades): a blade's own dynamics under the air
+    and inflow held, free of what the inflow's extrapolated rate couples (harmonics 0, 1)."""
+    block = lm.block(["hinge angles and rates"]).reshape(4, 4, 4, 4)
+    return sum((-1) ** k * block[0, :, k, :] for k in range(4))
+
+
+def test_groups_taken_back_march_as_the_plant_does():
+    """set_map_groups(map_groups()) leaves the next step as it was (blades and wake)."""
+    _, plant = hover_plant("state_space_wake", wake_age=0.12, revolutions=2)
+    h = 2.0 * math.pi / plant.speed / STEPS
+    snap = plant.snapshot()
+    plant.march_step(h)
+    plain = flatten(plant.map_groups())
+    plant.restore(snap)
+    plant.set_map_groups(plant.map_groups())
+    plant.march_step(h)
+    again = flatten(plant.map_groups())
+    assert np.max(np.abs(again - plain)) <= 1e-9 * np.max(np.abs(plain))
+
+
+def test_turning_moves_disk_harmonics_with_the_points():
+    """A Pitt-Peters field turned with the rotor: lambda'(turned point) = lambda(point)."""
+    states = np.array([0.05, 0.012, -0.007])
+    angle = 0.7
+    (group,) = turned_groups([MapGroup("s", states, kind="harmonics")], angle)
+    model, r, psi = PittPeters(), np.array([0.3, 0.8]), np.array([0.4, 2.5])
+    from aero.inflow import Flight
+
+    flight = Flight(27.0, 8.2, 1.225)
+    before = model.induced_velocity(states, r, psi, flight)
+    after = model.induced_velocity(group.values, r, psi + angle, flight)
+    np.testing.assert_allclose(after, before, rtol=1e-12)
+    vec = turned_groups([MapGroup("v", [[1.0, 0.0, 2.0]], kind="vector")], math.pi / 2)[0]
+    np.testing.assert_allclose(vec.values, [[0.0, 1.0, 2.0]], atol=1e-15)
+    with pytest.raises(ValueError, match="no stated azimuthal layout"):
+        turned_groups([MapGroup("peters-he", states, kind=None)], angle)
+
+
+def test_relabelling_moves_blade_k_to_k_plus_1():
+    groups = [MapGroup("b", np.arange(8.0).reshape(4, 2), per_blade=True), MapGroup("d", [5.0])]
+    moved = relabelled(groups)
+    np.testing.assert_array_equal(moved[0].values[1], [0.0, 1.0])
+    np.testing.assert_array_equal(moved[0].values[0], [6.0, 7.0])
+    np.testing.assert_array_equal(moved[1].values, [5.0])
+    back = with_values(groups, flatten(moved))
+    assert [g.name for g in back] == ["b", "d"]
+
+
+def test_blades_in_vacuum_have_the_rotating_hinge_frequencies():
+    """No air: the hinge block's exponents are +-i nu Omega, nu_beta^2 = 1 + 3e/(2(1-e)),
+    nu_zeta^2 = 3e/(2(1-e)) (Johnson 1980, Sec. 9.3-9.4), the lag damper's decay beside."""
+    case, plant = hover_plant(density=1e-9, revolutions=1)
+    lm = linear_map(plant)
+    e = case.design.hub.flap_hinge / case.design.radius
+    lam = lm.blade_exponents() / plant.speed
+    flap = lam[np.argmax(np.abs(lam))]
+    assert abs(flap.real) < 1e-5  # RK4 at 10 deg damps by about (nu Omega h)^6 / 144 a step
+    assert abs(abs(flap.imag) / math.sqrt(1.0 + 1.5 * e / (1.0 - e)) - 1.0) < 1e-4
+    lag = lam[np.argmin(np.abs(lam))]
+    assert abs(abs(lag) / math.sqrt(1.5 * e / (1.0 - e)) - 1.0) < 1e-4  # |lambda| = nu_zeta
+
+
+def test_flap_damping_is_the_lock_damping():
+    """One blade's flap angle and rate under frozen air: Re lambda = -c/2,
+    c = (rho Omega / (2 I_beta)) sum a_i c_i r_i (r_i - e)^2 dr_i (Johnson 1980, Sec. 5.2),
+    a_i the table's lift-curve slope at each station's alpha and Mach; the terms the closed
+    form leaves out (inflow angle, drag, Mach change with U_P) are about 2 %."""
+    case, plant = hover_plant()
+    lm = linear_map(plant)
+    block = own_blade(lm)[np.ix_([0, 2], [0, 2])]  # beta, beta-dot
+    lam = np.log(np.linalg.eigvals(block).astype(complex)) / lm.period
+    d, omega = case.design, plant.speed
+    e = d.hub.flap_hinge
+    station = plant.airloads()[0]
+    r = station.blade.stations.arclength + d.blade_start
+    width, chord = station.blade.stations.width, np.asarray(station.blade.geometry.chord)
+    table = d.aero.airfoils[0][1]
+    _, slopes, _ = table.coefficients_and_slopes(station.loads.alpha, station.loads.mach)
+    inertia = BLADE_MASS * (d.radius - e) ** 2 / 3.0
+    rho = case.flight.air.density
+    damping = rho * omega / (2.0 * inertia) * np.sum(slopes[0] * chord * r * (r - e) ** 2 * width)
+    assert abs(lam[0].real / (-0.5 * damping) - 1.0) < 0.035
+
+
+def test_pitt_peters_does_not_see_the_reactionless_flap_mode():
+    """The differential flap mode b1 - b2 + b3 - b4 puts no thrust or 1/rev moment on the
+    hub (Johnson 1980, Sec. 8.4): with Pitt-Peters its coupled exponent is the blade's own
+    (the hinge block's differential part, the inflow held), while the collective mode is
+    changed by the inflow."""
+    _, plant = hover_plant()
+    lm = linear_map(plant)
+    lam, vectors = lm.exponents()
+    flap = vectors[lm.where()["hinge angles and rates"]].reshape(4, 4, -1)[:, 0]  # (blade, mode)
+    share = lm.participation(vectors)["flap"]
+
+    def mode(pattern):
+        fit = np.abs(np.asarray(pattern) @ flap) / np.linalg.norm(flap, axis=0)
+        pick = np.argmax(np.where(lam.imag > 0, fit * share, 0.0))
+        assert fit[pick] > 1.9  # the pattern (2 at most)
+        return lam[pick]
+
+    own = np.log(np.linalg.eigvals(own_blade(lm)).astype(complex)) / lm.period
+    own = own[np.argmax(own.imag)]  # the flap pair's upper member
+    assert abs(mode([1, -1, 1, -1]) - own) < 1e-3 * abs(own)
+    assert abs(mode([1, 1, 1, 1]) - own) > 0.05 * abs(own)
+
+
+def test_the_maps_are_taken_about_fixed_points():
+    """A settled hover is a fixed point of the rotating-frame map, a periodic forward flight
+    of the blade-passage map (the turning and the relabelling go the right way round); the
+    state-space wake's young markers too (its old ones wander in hover)."""
+    _, plant = hover_plant()
+    assert np.max(np.abs(linear_map(plant).residual)) < 1e-4
+    case = case_for(Condition(model="pitt_peters", speed=35.0, theta0_deg=6.82, trim=False))
+    forward = build_rotor(case.design, case.flight, case.inflow, case.controls).plant(STEPS)
+    for _ in range(10):
+        forward.revolution()
+    assert np.max(np.abs(linear_map(forward, "blade passage").residual)) < 1e-4
+    _, wake = hover_plant("state_space_wake", wake_age=0.12, revolutions=3)
+    lm = linear_map(wake)
+    young = lm.residual[lm.where()["wake markers"]].reshape(4, -1, 3)[:, :3]
+    assert np.max(np.abs(young)) < 0.01  # m; turned the wrong way: metres
+
+
+def test_the_rotating_map_predicts_the_march():
+    """Marched 18 steps from a small flap disturbance of blade 1, the hovering rotor departs
+    from its fixed point as A^18 says: the rotating-frame map is the same at every azimuth."""
+    _, plant = hover_plant()
+    lm = linear_map(plant)
+    h = lm.period
+    base = plant.map_groups()
+    x0 = flatten(base)
+    delta = np.zeros_like(x0)
+    delta[0] = 1e-4  # rad of flap, blade 1
+    snap = plant.snapshot()
+
+    def march(x):
+        plant.restore(snap)
+        plant.set_map_groups(with_values(base, x))
+        for _ in range(18):
+            plant.march_step(h)
+        return flatten(turned_groups(plant.map_groups(), -18 * plant.speed * h))
+
+    marched = march(x0 + delta) - march(x0)
+    predicted = np.linalg.matrix_power(lm.matrix, 18) @ delta
+    rows = lm.where()["hinge angles and rates"]
+    gap = np.max(np.abs(marched[rows] - predicted[rows]))
+    assert gap < 0.01 * np.max(np.abs(predicted[rows]))
+
+
+def test_bad_requests():
+    case, plant = hover_plant(revolutions=0)
+    with pytest.raises(ValueError, match="frame must be one of"):
+        linear_map(plant, "inertial")
+    plant.input.controls = dataclasses.replace(plant.input.controls, theta1c=0.01)
+    with pytest.raises(ValueError, match="collective pitch only"):
+        linear_map(plant)
+    with pytest.raises(TypeError, match="hinge coordinates"):
+        linear_map(object())
+    odd = build_rotor(case.design, case.flight, case.inflow, case.controls).plant(30)
+    with pytest.raises(ValueError, match="divisible by the 4 blades"):
+        linear_map(odd, "blade passage")
