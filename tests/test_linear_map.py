@@ -13,6 +13,7 @@ from __future__ import annotations
 import dataclasses
 import math
 
+import h5py
 import numpy as np
 import pytest
 
@@ -24,41 +25,25 @@ from mbrotor.aeroelastic.marching_state import (
     turned_groups,
     with_values,
 )
+from mbrotor.commands.trim import trim_file
+from mbrotor.io.case_keys import CaseError
 from mbrotor.io.rotor_case import parse_rotor_case
 from mbrotor.rotor.builder import build_rotor
 from mbrotor.rotor.linear_map import linear_map
+from validation.uh60.linear import (
+    STEPS,
+    fixed_plant,
+    flap_exponent,
+    lock_damping,
+    own_blade,
+    pattern_mode,
+)
 from validation.uh60.rotor import HOVER, Condition, case_for
-
-STEPS = 36
-BLADE_MASS = 128.0  # kg, uniform from the hinge to the tip (hover.toml)
-
-
-def hover_plant(model="pitt_peters", theta0=6.82, density=None, revolutions=8, wake_age=None):
-    case = case_for(Condition(model=model, theta0_deg=theta0, trim=False))
-    if density is not None:
-        text = HOVER.read_text().replace("density = 1.225", f"density = {density!r}")
-        text = text.replace("theta0_deg = 8.0", f"theta0_deg = {theta0!r}")
-        case = parse_rotor_case(text, HOVER)
-    inflow = case.inflow
-    if wake_age is not None:
-        inflow = dataclasses.replace(inflow, wake_age=wake_age)
-    rotor = build_rotor(case.design, case.flight, inflow, case.controls)
-    plant = rotor.plant(STEPS)
-    for _ in range(revolutions):
-        plant.revolution()
-    return case, plant
-
-
-def own_blade(lm):
-    """The hinge block's differential part (4 blades): a blade's own dynamics under the air
-    and inflow held, free of what the inflow's extrapolated rate couples (harmonics 0, 1)."""
-    block = lm.block(["hinge angles and rates"]).reshape(4, 4, 4, 4)
-    return sum((-1) ** k * block[0, :, k, :] for k in range(4))
 
 
 def test_groups_taken_back_march_as_the_plant_does():
     """set_map_groups(map_groups()) leaves the next step as it was (blades and wake)."""
-    _, plant = hover_plant("state_space_wake", wake_age=0.12, revolutions=2)
+    _, plant = fixed_plant(model="state_space_wake", wake_age=0.12, revolutions=2)
     h = 2.0 * math.pi / plant.speed / STEPS
     snap = plant.snapshot()
     plant.march_step(h)
@@ -101,7 +86,7 @@ def test_relabelling_moves_blade_k_to_k_plus_1():
 def test_blades_in_vacuum_have_the_rotating_hinge_frequencies():
     """No air: the hinge block's exponents are +-i nu Omega, nu_beta^2 = 1 + 3e/(2(1-e)),
     nu_zeta^2 = 3e/(2(1-e)) (Johnson 1980, Sec. 9.3-9.4), the lag damper's decay beside."""
-    case, plant = hover_plant(density=1e-9, revolutions=1)
+    case, plant = fixed_plant(density=1e-9, revolutions=1)
     lm = linear_map(plant)
     e = case.design.hub.flap_hinge / case.design.radius
     lam = lm.blade_exponents() / plant.speed
@@ -116,22 +101,11 @@ def test_flap_damping_is_the_lock_damping():
     """One blade's flap angle and rate under frozen air: Re lambda = -c/2,
     c = (rho Omega / (2 I_beta)) sum a_i c_i r_i (r_i - e)^2 dr_i (Johnson 1980, Sec. 5.2),
     a_i the table's lift-curve slope at each station's alpha and Mach; the terms the closed
-    form leaves out (inflow angle, drag, Mach change with U_P) are about 2 %."""
-    case, plant = hover_plant()
+    form leaves out (inflow angle, drag, Mach change with U_P) are each below about 1 %."""
+    case, plant = fixed_plant()
     lm = linear_map(plant)
-    block = own_blade(lm)[np.ix_([0, 2], [0, 2])]  # beta, beta-dot
-    lam = np.log(np.linalg.eigvals(block).astype(complex)) / lm.period
-    d, omega = case.design, plant.speed
-    e = d.hub.flap_hinge
-    station = plant.airloads()[0]
-    r = station.blade.stations.arclength + d.blade_start
-    width, chord = station.blade.stations.width, np.asarray(station.blade.geometry.chord)
-    table = d.aero.airfoils[0][1]
-    _, slopes, _ = table.coefficients_and_slopes(station.loads.alpha, station.loads.mach)
-    inertia = BLADE_MASS * (d.radius - e) ** 2 / 3.0
-    rho = case.flight.air.density
-    damping = rho * omega / (2.0 * inertia) * np.sum(slopes[0] * chord * r * (r - e) ** 2 * width)
-    assert abs(lam[0].real / (-0.5 * damping) - 1.0) < 0.035
+    damping = flap_exponent(own_blade(lm)[np.ix_([0, 2], [0, 2])], lm.period).real  # beta, rate
+    assert abs(damping / lock_damping(case, plant) - 1.0) < 0.02  # -0.8 % measured
 
 
 def test_pitt_peters_does_not_see_the_reactionless_flap_mode():
@@ -139,36 +113,28 @@ def test_pitt_peters_does_not_see_the_reactionless_flap_mode():
     hub (Johnson 1980, Sec. 8.4): with Pitt-Peters its coupled exponent is the blade's own
     (the hinge block's differential part, the inflow held), while the collective mode is
     changed by the inflow."""
-    _, plant = hover_plant()
+    _, plant = fixed_plant()
     lm = linear_map(plant)
-    lam, vectors = lm.exponents()
-    flap = vectors[lm.where()["hinge angles and rates"]].reshape(4, 4, -1)[:, 0]  # (blade, mode)
-    share = lm.participation(vectors)["flap"]
-
-    def mode(pattern):
-        fit = np.abs(np.asarray(pattern) @ flap) / np.linalg.norm(flap, axis=0)
-        pick = np.argmax(np.where(lam.imag > 0, fit * share, 0.0))
-        assert fit[pick] > 1.9  # the pattern (2 at most)
-        return lam[pick]
-
-    own = np.log(np.linalg.eigvals(own_blade(lm)).astype(complex)) / lm.period
-    own = own[np.argmax(own.imag)]  # the flap pair's upper member
-    assert abs(mode([1, -1, 1, -1]) - own) < 1e-3 * abs(own)
-    assert abs(mode([1, 1, 1, 1]) - own) > 0.05 * abs(own)
+    lam, right, left = lm.exponents()
+    own = flap_exponent(own_blade(lm), lm.period)
+    differential = lam[pattern_mode(lm, lam, right, left, [1, -1, 1, -1])]
+    collective = lam[pattern_mode(lm, lam, right, left, [1, 1, 1, 1])]
+    assert abs(differential - own) < 1e-3 * abs(own)
+    assert abs(collective - own) > 0.05 * abs(own)
 
 
 def test_the_maps_are_taken_about_fixed_points():
     """A settled hover is a fixed point of the rotating-frame map, a periodic forward flight
     of the blade-passage map (the turning and the relabelling go the right way round); the
     state-space wake's young markers too (its old ones wander in hover)."""
-    _, plant = hover_plant()
+    _, plant = fixed_plant()
     assert np.max(np.abs(linear_map(plant).residual)) < 1e-4
     case = case_for(Condition(model="pitt_peters", speed=35.0, theta0_deg=6.82, trim=False))
     forward = build_rotor(case.design, case.flight, case.inflow, case.controls).plant(STEPS)
     for _ in range(10):
         forward.revolution()
-    assert np.max(np.abs(linear_map(forward, "blade passage").residual)) < 1e-4
-    _, wake = hover_plant("state_space_wake", wake_age=0.12, revolutions=3)
+    assert np.max(np.abs(linear_map(forward, "blade-passage").residual)) < 1e-4
+    _, wake = fixed_plant(model="state_space_wake", wake_age=0.12, revolutions=3)
     lm = linear_map(wake)
     young = lm.residual[lm.where()["wake markers"]].reshape(4, -1, 3)[:, :3]
     assert np.max(np.abs(young)) < 0.01  # m; turned the wrong way: metres
@@ -177,7 +143,7 @@ def test_the_maps_are_taken_about_fixed_points():
 def test_the_rotating_map_predicts_the_march():
     """Marched 18 steps from a small flap disturbance of blade 1, the hovering rotor departs
     from its fixed point as A^18 says: the rotating-frame map is the same at every azimuth."""
-    _, plant = hover_plant()
+    _, plant = fixed_plant()
     lm = linear_map(plant)
     h = lm.period
     base = plant.map_groups()
@@ -201,7 +167,7 @@ def test_the_rotating_map_predicts_the_march():
 
 
 def test_bad_requests():
-    case, plant = hover_plant(revolutions=0)
+    case, plant = fixed_plant(revolutions=0)
     with pytest.raises(ValueError, match="frame must be one of"):
         linear_map(plant, "inertial")
     plant.input.controls = dataclasses.replace(plant.input.controls, theta1c=0.01)
@@ -211,4 +177,43 @@ def test_bad_requests():
         linear_map(object())
     odd = build_rotor(case.design, case.flight, case.inflow, case.controls).plant(30)
     with pytest.raises(ValueError, match="divisible by the 4 blades"):
-        linear_map(odd, "blade passage")
+        linear_map(odd, "blade-passage")
+
+
+def _case_text(analysis_line: str, extra: str = "") -> str:
+    text = HOVER.read_text().replace("[analysis]", f"[analysis]\n{analysis_line}")
+    return text.replace("azimuth_step_deg = 5.0", "azimuth_step_deg = 10.0") + extra
+
+
+def test_case_file_errors_name_the_key():
+    with pytest.raises(CaseError, match="expected one of 'rotating', 'blade-passage'") as info:
+        parse_rotor_case(_case_text('linear_map = "inertial"'), HOVER)
+    assert "analysis.linear_map" in str(info.value)
+    stiff = _case_text('linear_map = "rotating"').replace(
+        'formulation = "hinge-coordinates"', 'formulation = "stiff-beam"'
+    )
+    with pytest.raises(CaseError, match="hinge coordinates") as info:
+        parse_rotor_case(stiff, HOVER)
+    assert "analysis.linear_map" in str(info.value)
+    gust = '\n[[flight.gusts]]\nshape = "step"\nstart = 0.1\nw = 1.0\n'
+    with pytest.raises(CaseError, match="steady free stream"):
+        parse_rotor_case(_case_text('linear_map = "rotating"', gust), HOVER)
+
+
+def test_a_trim_writes_its_linear_map(tmp_path):
+    """``[analysis] linear_map`` through mbrotor trim: the modes in the file's ``linear``
+    group, the trimmed hover a fixed point of the map."""
+    case_file = tmp_path / "hover.toml"
+    case_file.write_text(_case_text('linear_map = "rotating"'))
+    out = tmp_path / "hover.h5"
+    assert trim_file(case_file, out, progress=None, figures=False) == 0
+    with h5py.File(out) as f:
+        g = f["linear"]
+        assert g.attrs["frame"] == "rotating"
+        lam = g["exponent_real"][:] + 1j * g["exponent_imag"][:]
+        share = g["participation"][:]
+        assert share.shape == (lam.size, len(g["participation"].attrs["groups"]))
+        np.testing.assert_allclose(share.sum(axis=1), 1.0, atol=1e-9)
+        assert np.all(np.diff(lam.real) <= 1e-9)  # least damped first
+        assert np.all(lam.real < 0.0)  # the hovering rotor is stable
+        assert np.max(g["fixed_point_residual"][:]) < 1e-4

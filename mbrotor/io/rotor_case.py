@@ -25,6 +25,7 @@ from aero.sections import AirData
 from aero.unsteady import LeishmanBeddoes
 from elements.joints import DamperTable
 from mbrotor.aeroelastic.controls import Controls
+from mbrotor.io.analysis_case import check_linear_map, rotor_analysis
 from mbrotor.io.autorotation_case import autorotation_request
 from mbrotor.io.case import read_case_text
 from mbrotor.io.case_keys import CaseError, Table
@@ -51,8 +52,7 @@ from mbrotor.rotor.description import (
 from mbrotor.rotor.hinged_rotor import hinge_coordinate_problem
 from mbrotor.rotor.hubs import HINGE_ORDERS, ArticulatedHub, HingelessHub
 from mbrotor.rotor.trim import TrimOptions, TrimTargets
-from mbrotor.rotor.trim_run import ROTOR_RESIDUAL_TOL, RotorAnalysis
-from mbrotor.solvers.integrate import DynamicOptions, GeneralizedAlpha
+from mbrotor.rotor.trim_run import RotorAnalysis
 from wake.rotor_wake import RotorWakeSettings
 from wake.state_space import StateSpaceWakeSettings
 
@@ -138,7 +138,9 @@ def parse_rotor_case(text: str, path) -> RotorCase:
     inflow_name, inflow = inflow_model(top)
     controls = _controls(top)
     targets, trim_options = _trim(top)
-    analysis = _analysis(top)
+    analysis = rotor_analysis(top)
+    if analysis.linear_map is not None:
+        check_linear_map(top, design, flight)
     if inflow_name == "free-wake":
         inflow = free_wake(top, design, analysis)
     elif inflow_name == "state-space-wake":
@@ -545,42 +547,6 @@ def _trim(top: Table):
         ),
     )
     return targets, options
-
-
-def _analysis(top: Table) -> RotorAnalysis:
-    t = top.table(
-        "analysis",
-        ("type", "azimuth_step_deg", "rho_inf", "residual_tol", "increment_tol", "max_iterations")
-        + ("settle_revolutions", "record_azimuth_step_deg", "periodic_modes"),
-        ("type", "azimuth_step_deg"),
-    )
-    t.string("type", choices=("trim",))
-    step = _whole_step(t, "azimuth_step_deg")
-    options = DynamicOptions(
-        scheme=GeneralizedAlpha(t.number("rho_inf", 0.6, minimum=0.0, maximum=1.0)),
-        residual_tol=t.number("residual_tol", ROTOR_RESIDUAL_TOL, sign="positive"),
-        increment_tol=t.number("increment_tol", 1e-6, sign="positive"),
-        max_iterations=t.integer("max_iterations", 12, minimum=2, maximum=1000),
-    )
-    settle = t.integer("settle_revolutions", 2, minimum=0, maximum=1000)
-    record = _whole_step(t, "record_azimuth_step_deg") if t.has("record_azimuth_step_deg") else None
-    modes = t.integer("periodic_modes", 0, minimum=0, maximum=8)
-    if modes and settle < modes + 1:
-        raise t.error(
-            f"periodic_modes = {modes} needs settle_revolutions >= {modes + 1} (the "
-            f"extrapolation takes {modes + 2} revolution-start states), got {settle}",
-            t.key("periodic_modes"),
-        )
-    return RotorAnalysis(step, options, settle, record, modes)
-
-
-def _whole_step(t: Table, key: str) -> float:
-    """An azimuth step (deg in the file, rad returned) that divides the revolution."""
-    step = t.number(key, sign="positive", maximum=30.0)
-    steps = 360.0 / step
-    if abs(steps - round(steps)) > 1e-9 * steps:
-        raise t.error(f"360 / {key} must be a whole number of steps, got {steps:g}", t.key(key))
-    return math.radians(step)
 
 
 def _output(top: Table, design: RotorDesign) -> RotorOutput:

@@ -184,6 +184,8 @@ def write_trim(path, case: RotorCase, outcome: TrimOutcome, rotor: Rotor, compar
                 )
                 ds.attrs["units"] = "m"
                 ds.attrs["description"] = "tip-vortex markers [snapshot, blade, wake age, xyz]"
+        if outcome.linear is not None:
+            _write_linear(f.create_group("linear"), outcome.linear)
         if comparisons:
             write_correlation(f.create_group("correlation"), comparisons)
         if outcome.checkpoint is not None and outcome.status != "complete":
@@ -310,6 +312,25 @@ def correlation_lines(comparisons) -> list[str]:
     return lines
 
 
+def _write_linear(g, modes) -> None:
+    """The linear map's modes (mbrotor.rotor.linear_map.LinearModes; docs/hdf5-schema.md)."""
+    g.attrs["frame"] = modes.frame
+    g.attrs["period_s"] = modes.period
+    g.attrs["states"] = modes.n_states
+    g.attrs["wall_s"] = modes.wall_s
+    lam, own = modes.exponents, modes.blade_exponents
+    _put(g, "exponent_real", lam.real, "1/s", "decay rate of each mode, least damped first")
+    _put(g, "exponent_imag", lam.imag, "rad/s", "frequency of each mode (modulo the frame's)")
+    names = list(modes.participation)
+    share = np.array([modes.participation[n] for n in names]).T.reshape(lam.size, len(names))
+    _put(g, "participation", share, "1", "each state group's share of each mode")
+    g["participation"].attrs["groups"] = names
+    _put(g, "blade_exponent_real", own.real, "1/s", "the blades alone (hinge block)")
+    _put(g, "blade_exponent_imag", own.imag, "rad/s", "the blades alone (hinge block)")
+    _put(g, "fixed_point_residual", list(modes.residual.values()), "state units", "max |G(X)-X|")
+    g["fixed_point_residual"].attrs["groups"] = list(modes.residual)
+
+
 def trim_table(case: RotorCase, outcome: TrimOutcome, rotor: Rotor, comparisons=()) -> str:
     """A plain-text table of the trim: controls, targets and achieved loads, and the
     measured-data comparisons (computed vs measured, :func:`correlation_lines`)."""
@@ -350,4 +371,16 @@ def trim_table(case: RotorCase, outcome: TrimOutcome, rotor: Rotor, comparisons=
             f"ft/min), wake skew {keys['chi_deg']:.1f} deg, shaft tilt "
             f"{keys['shaft_tilt_deg']:.2f} deg aft"
         )
+    if outcome.linear is not None:
+        lines.append(linear_line(outcome.linear, rotor.design.speed))
     return "\n".join(lines + correlation_lines(comparisons))
+
+
+def linear_line(modes, speed: float) -> str:
+    """The linear map in one line: its states and the least damped mode, per rev."""
+    lam = modes.exponents[0] / speed
+    group = max(modes.participation, key=lambda n: modes.participation[n][0])
+    return (
+        f"  linear map   {modes.n_states} states ({modes.frame}), least damped "
+        f"{lam.real:+.4f} {lam.imag:+.4f}i per rev ({group}), {modes.wall_s:.0f} s"
+    )

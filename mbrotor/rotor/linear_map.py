@@ -12,7 +12,7 @@ or the wake's markers, circulations and near-wake lines. With Phi the marching o
   on time; a steady rotor in hover is a fixed point of it (LM-1), and the exponents
   lambda = ln(z) / h of the multipliers z of A = dG/dX are the eigenvalues of the coupled
   rotor in the blade-fixed frame (LM-2), frequencies modulo 2 pi / h.
-- ``frame = "blade passage"`` (any steady flight): G(X) = P Phi^(N/N_b)(X), the steps of 1/N_b
+- ``frame = "blade-passage"`` (any steady flight): G(X) = P Phi^(N/N_b)(X), the steps of 1/N_b
   of a revolution followed by the relabelling P of the blades; a periodic trimmed rotor is a
   fixed point, and ln(z) / (T / N_b) are its Floquet exponents (LM-3), frequencies modulo
   N_b Omega.
@@ -30,6 +30,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+import scipy.linalg
 import scipy.sparse.linalg as spla
 
 from mbrotor.aeroelastic.marching_state import (
@@ -41,9 +42,30 @@ from mbrotor.aeroelastic.marching_state import (
     with_values,
 )
 
-FRAMES = ("rotating", "blade passage")
+FRAMES = ("rotating", "blade-passage")
 #: multipliers smaller than this are the scheme's pure delays (kept records): no exponent
 DELAY_MULTIPLIER = 1e-8
+#: cyclic pitch (rad) a rotating-frame map takes for none (what a hover moment trim leaves)
+AXISYMMETRY_TOL = math.radians(0.05)
+#: states up to which :func:`modes_of` finds every multiplier (above: the least damped ones)
+DENSE_LIMIT = 1500
+
+
+@dataclass(frozen=True)
+class LinearModes:
+    """What a run keeps of a :class:`LinearMap`: its exponents (1/s, complex, least damped
+    first) with each group's ``participation`` (name: (m,)), the hinge block's exponents
+    (``blade_exponents``), the largest |G(X) - X| of each group (``residual``), the map's
+    ``frame``, ``period`` (s), ``n_states`` and the wall time it took (s)."""
+
+    frame: str
+    period: float
+    n_states: int
+    exponents: np.ndarray
+    participation: dict
+    blade_exponents: np.ndarray
+    residual: dict
+    wall_s: float
 
 
 @dataclass(frozen=True)
@@ -76,43 +98,45 @@ class LinearMap:
         return self.matrix[np.ix_(index, index)]
 
     def multipliers(self, count: int | None = None, near: complex | None = None):
-        """(z, vectors): all of A's eigenvalues (``count`` None), or the ``count`` of largest
-        modulus, or those nearest the exponent ``near`` (1/s; shift and invert about
-        exp(near period)); the pure delays (|z| < DELAY_MULTIPLIER) left out."""
-        if count is None or count >= self.size - 1:
-            z, v = np.linalg.eig(self.matrix)
-        elif near is None:
-            z, v = spla.eigs(self.matrix, k=count, which="LM")
+        """(z, right, left): all of A's eigenvalues (``count`` None), or the ``count`` of
+        largest modulus, or those nearest the exponent ``near`` (1/s; shift and invert about
+        exp(near period)), with their right and left eigenvectors (columns; A r = z r,
+        l^T A = z l^T); the pure delays (|z| < DELAY_MULTIPLIER) left out."""
+        if count is None or count >= self.size - 2:
+            z, left, right = scipy.linalg.eig(self.matrix, left=True, right=True)
+            left = left.conj()
         else:
-            z, v = spla.eigs(self.matrix, k=count, sigma=np.exp(complex(near) * self.period))
+            options = {"which": "LM"} if near is None else {"sigma": np.exp(near * self.period)}
+            z, right = spla.eigs(self.matrix, k=count, **options)
+            found, left = spla.eigs(self.matrix.T, k=min(count + 6, self.size - 2), **options)
+            pick = np.array([np.argmin(np.abs(found - value)) for value in z], dtype=int)
+            same = np.abs(found[pick] - z) <= 1e-6 * np.maximum(np.abs(z), 1.0)
+            z, right, left = z[same], right[:, same], left[:, pick[same]]
         keep = np.abs(z) >= DELAY_MULTIPLIER
-        z, v = z[keep], v[:, keep]
-        order = np.argsort(-np.abs(z))
-        return z[order], v[:, order]
+        order = np.argsort(-np.abs(z[keep]))
+        return z[keep][order], right[:, keep][:, order], left[:, keep][:, order]
 
     def exponents(self, count: int | None = None, near: complex | None = None):
-        """(lambda = ln(z) / period (1/s), vectors) of :meth:`multipliers` (LM-2, LM-3)."""
-        z, v = self.multipliers(count, near)
-        return np.log(z.astype(complex)) / self.period, v
+        """(lambda = ln(z) / period (1/s), right, left) of :meth:`multipliers` (LM-2, LM-3)."""
+        z, right, left = self.multipliers(count, near)
+        return np.log(z.astype(complex)) / self.period, right, left
 
-    def participation(self, vectors: np.ndarray) -> dict[str, np.ndarray]:
-        """Each group's share of the modes ``vectors`` (columns), the states scaled by their
-        group's size at X (rms, at least 1e-6), so that metres and radians weigh alike;
-        the hinge group split into its hinges ("flap", "lag": angle and rate)."""
-        scaled = np.abs(vectors) ** 2
+    def participation(self, right: np.ndarray, left: np.ndarray) -> dict[str, np.ndarray]:
+        """Each group's share of the modes (columns of ``right`` and ``left``): the
+        participation factors |l_i r_i| / sum_j |l_j r_j| (LM-5) summed over the group's
+        states, the same in any units; the hinge group split into its hinges ("flap",
+        "lag": angle and rate)."""
+        factors = np.abs(left * right)
+        factors /= factors.sum(axis=0)
         at, out = self.where(), {}
         for g in self.groups:
-            scale = max(float(np.sqrt(np.mean(g.values**2))), 1e-6)
-            scaled[at[g.name]] /= scale**2
-        total = scaled.sum(axis=0)
-        for g in self.groups:
-            rows = scaled[at[g.name]]
+            rows = factors[at[g.name]]
             if g.name == "hinge angles and rates":
                 per = rows.reshape(g.values.shape + (-1,))  # (N_b, 4, modes): q1, q2, rates
                 for k, kind in enumerate(self.hinges):
-                    out[kind] = (per[:, k].sum(axis=0) + per[:, k + 2].sum(axis=0)) / total
+                    out[kind] = per[:, k].sum(axis=0) + per[:, k + 2].sum(axis=0)
             else:
-                out[g.name] = rows.sum(axis=0) / total
+                out[g.name] = rows.sum(axis=0)
         return out
 
     def blade_exponents(self) -> np.ndarray:
@@ -122,28 +146,44 @@ class LinearMap:
         return np.log(z.astype(complex)) / self.period
 
 
+def modes_of(lm: LinearMap, count: int = 40, wall_s: float = 0.0) -> LinearModes:
+    """The modes of ``lm``: every multiplier up to DENSE_LIMIT states; above, the ``count`` of
+    largest modulus and the ``count`` / 4 nearest each of the blades' own exponents (upper
+    members of the hinge block's pairs), so the blade modes are found among the wake's."""
+    if lm.size <= DENSE_LIMIT:
+        lam, right, left = lm.exponents()
+    else:
+        found = [lm.exponents(count)]
+        own = lm.blade_exponents()
+        for guess in np.unique(np.round(own[own.imag > 0])):
+            found.append(lm.exponents(max(count // 4, 2), near=guess))
+        lam, right, left = (np.concatenate([f[k] for f in found], axis=-1) for k in range(3))
+        keep = [i for i in range(lam.size) if not np.any(np.abs(lam[:i] - lam[i]) < 1e-9)]
+        lam, right, left = lam[keep], right[:, keep], left[:, keep]
+    order = np.argsort(-lam.real)
+    lam, right, left = lam[order], right[:, order], left[:, order]
+    residual = {n: float(np.max(np.abs(lm.residual[at]))) for n, at in lm.where().items()}
+    return LinearModes(
+        lm.frame,
+        lm.period,
+        lm.size,
+        lam,
+        lm.participation(right, left),
+        lm.blade_exponents(),
+        residual,
+        wall_s,
+    )
+
+
 def linear_map(plant, frame: str = "rotating", epsilon: float = 1e-7, report=None) -> LinearMap:
     """A of ``plant`` (a plant with ``map_groups``: :class:`mbrotor.rotor.hinged_rotor.
     HingedRotor`) about its state now (module text); the plant is left as it was. ``report``
     receives a progress line now and then."""
-    if frame not in FRAMES:
-        raise ValueError(f"frame must be one of {FRAMES}, got {frame!r}")
-    if not hasattr(plant, "map_groups"):
-        raise TypeError(
-            f"{type(plant).__name__} offers no map groups: linearize a rotor of rigid blades in "
-            'hinge coordinates ([blade] formulation = "hinge-coordinates")'
-        )
-    n_blades, h = plant.design.n_blades, 2.0 * math.pi / plant.speed / plant.steps
-    if frame == "rotating":
-        _check_axisymmetric(plant)
-        steps = 1
-    else:
-        if plant.steps % n_blades:
-            raise ValueError(
-                f"a blade passage is {plant.steps}/{n_blades} steps: choose steps per revolution "
-                f"divisible by the {n_blades} blades"
-            )
-        steps = plant.steps // n_blades
+    problem = linear_map_problem(plant, frame)
+    if problem:
+        raise (TypeError if not hasattr(plant, "map_groups") else ValueError)(problem)
+    h = 2.0 * math.pi / plant.speed / plant.steps
+    steps = 1 if frame == "rotating" else plant.steps // plant.design.n_blades
     snap = plant.snapshot()
     base = plant.map_groups()
     x0 = flatten(base)
@@ -180,18 +220,38 @@ def linear_map(plant, frame: str = "rotating", epsilon: float = 1e-7, report=Non
     )
 
 
-def _check_axisymmetric(plant) -> None:
-    """A rotating-frame map needs a rotor that looks alike at every azimuth: collective pitch
-    only, a free stream along the shaft, no gusts."""
+def linear_map_problem(plant, frame: str, controls: bool = True) -> str | None:
+    """Why ``plant`` cannot be linearized in ``frame`` now (None: it can): a plant without map
+    groups; a rotating frame for a rotor that does not look alike at every azimuth (cyclic
+    or higher harmonics above AXISYMMETRY_TOL, checked with ``controls``; a free stream across
+    the shaft; gusts)."""
+    if frame not in FRAMES:
+        return f"frame must be one of {FRAMES}, got {frame!r}"
+    if not hasattr(plant, "map_groups"):
+        return (
+            f"{type(plant).__name__} offers no map groups: linearize a rotor of rigid blades in "
+            'hinge coordinates ([blade] formulation = "hinge-coordinates")'
+        )
+    n_blades = plant.design.n_blades
+    if frame == "blade-passage" and plant.steps % n_blades:
+        return (
+            f"a blade passage is {plant.steps}/{n_blades} steps: choose steps per revolution "
+            f"divisible by the {n_blades} blades"
+        )
+    if frame != "rotating":
+        return None
     c = plant.input.at(plant.state.time)
-    if c.theta1c or c.theta1s or any(any(v) for v in c.harmonics.values()):
-        raise ValueError(
-            "a rotating-frame linear map needs collective pitch only (cyclic or higher "
-            "harmonics set): use frame = 'blade passage'"
+    cyclic = [c.theta1c, c.theta1s] + [v for pair in c.harmonics.values() for v in pair]
+    if controls and max(abs(v) for v in cyclic) > AXISYMMETRY_TOL:
+        return (
+            f"a rotating-frame linear map needs collective pitch only (cyclic or higher "
+            f"harmonics up to {math.degrees(AXISYMMETRY_TOL):g} deg), got "
+            f"{math.degrees(max(abs(v) for v in cyclic)):.3g} deg: use frame 'blade-passage'"
         )
     free = np.asarray(plant.inflow.free_stream, float)
     if plant.free_stream is not None or np.hypot(free[0], free[1]) > 1e-9 * (1 + abs(free[2])):
-        raise ValueError(
+        return (
             "a rotating-frame linear map needs a free stream along the shaft and no gusts "
-            "(hover or axial flight): use frame = 'blade passage'"
+            "(hover or axial flight): use frame 'blade-passage'"
         )
+    return None

@@ -28,7 +28,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from mbrotor.aeroelastic.marching_state import flatten
 from mbrotor.rotor.builder import Rotor
+from mbrotor.rotor.linear_map import LinearModes, linear_map, linear_map_problem, modes_of
 from mbrotor.rotor.periodic import (
     ROTATION_BLOCK,
     extrapolable,
@@ -77,6 +79,7 @@ class RotorAnalysis:
     settle_revolutions: int
     record_step: float | None = None
     periodic_modes: int = 0  # modes the settling extrapolates away (mbrotor.rotor.periodic)
+    linear_map: str | None = None  # at the end, the linear map in this frame (None: none)
 
     @property
     def steps_per_revolution(self) -> int:
@@ -107,6 +110,7 @@ class TrimOutcome:
     real_time: RealTime | None = None  # of the steps marched
     checkpoint: bytes | None = None  # the last whole revolution's (encode_checkpoint)
     autorotation: object | None = None  # an autorotation trim's AutorotationResult
+    linear: LinearModes | None = None  # the recorded state's linear map, when asked for
 
 
 @dataclass
@@ -181,7 +185,7 @@ def run_trim(
     earlier = run.wall_s  # wall time of the sessions before this one
     last = None  # the encoded checkpoint of the last whole revolution
 
-    def outcome(status, message, result=None, record=None, whole=True):
+    def outcome(status, message, result=None, record=None, whole=True, linear=None):
         wall = earlier + _time.perf_counter() - start
         real_time = None if plant is None else plant.real_time
         marched = 0 if plant is None else plant.revolutions
@@ -196,6 +200,7 @@ def run_trim(
             whole,
             real_time,
             last,
+            linear=linear,
         )
 
     say(f"{name}: steady rotating start, {analysis.steps_per_revolution} steps/rev")
@@ -203,6 +208,9 @@ def run_trim(
         plant = rotor.plant(analysis.steps_per_revolution, analysis.options)
     except SteadyStateError as exc:
         return outcome("failed", f"steady rotating start: {exc}")
+    problem = analysis.linear_map and linear_map_problem(plant, analysis.linear_map, False)
+    if problem:  # before marching; the controls are known when trimmed
+        return outcome("failed", f"linear map: {problem}")
     limit = options.max_revolutions + analysis.settle_revolutions + 1 + analysis.refines
     if resume is not None:
         plant.resume_state(resume.plant)
@@ -226,7 +234,15 @@ def run_trim(
                 plant.revolution()
             mean, controls = plant.last.mean(), np.degrees(plant.controls.vector())
             if _advance(run, plant, rotor, mean, record, analysis, targets, options, say):
-                return outcome("complete", "", run.result, record)
+                if not analysis.linear_map:
+                    return outcome("complete", "", run.result, record)
+                problem = linear_map_problem(plant, analysis.linear_map)
+                if problem:
+                    message = f"trimmed, but no linear map: {problem}"
+                    return outcome("failed", message, run.result, record)
+                return outcome(
+                    "complete", "", run.result, record, linear=_linear(plant, analysis, say)
+                )
             run.wall_s = earlier + _time.perf_counter() - start
             last = encode_checkpoint(TrimCheckpoint(plant.checkpoint_state(), run))
             saved = decode_checkpoint(last)  # go on from what was written (module text)
@@ -256,6 +272,15 @@ def run_trim(
         return outcome(
             "interrupted", f"interrupted inside revolution {plant.revolutions + 1}", whole=False
         )
+
+
+def _linear(plant, analysis: RotorAnalysis, say) -> LinearModes:
+    """The linear map of the recorded state (:mod:`mbrotor.rotor.linear_map`) and its modes."""
+    tick = _time.perf_counter()
+    size = flatten(plant.map_groups()).size
+    say(f"linear map ({analysis.linear_map}) of {size} states")
+    found = linear_map(plant, analysis.linear_map, report=say)
+    return modes_of(found, wall_s=_time.perf_counter() - tick)
 
 
 def _to_periodic_state(run: TrimRunState, plant: CoupledRotor, say) -> None:

@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import matplotlib
+import numpy as np
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
@@ -98,6 +99,56 @@ def plot_hinge_coordinates(keys: dict, path: Path) -> None:
     axes[0].legend(fontsize=8)
     fig.suptitle("UH-60-like rotor, controls "
                  + ", ".join(f"{c:g}" for c in keys["controls_deg"]) + " deg")  # fmt: skip
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def plot_linear(keys: dict, labels: list, path: Path) -> None:
+    """The linear maps' exponents per rev (decay against frequency), each mode coloured by
+    the state group with the largest share; the blades' own (hinge block) as open circles."""
+    fig, axes = plt.subplots(
+        1, len(labels), figsize=(4.2 * len(labels), 4.0), constrained_layout=True
+    )
+    colours = {"flap": "C0", "lag": "C1", "inflow states": "C2", "wake markers": "C2"}
+    colours |= {"wake circulation": "C3"}
+    for ax, label in zip(axes, labels, strict=True):
+        if f"exponents_real_{label}" not in keys:
+            ax.set_title(f"{label}: {keys.get(f'status_{label}', 'no map')}")
+            continue
+        re, im = (
+            np.array(keys[f"exponents_real_{label}"]),
+            np.array(keys[f"exponents_imag_{label}"]),
+        )
+        groups = [
+            k[len("participation_") : -len(label) - 1]
+            for k in keys
+            if k.startswith("participation_") and k.endswith(label)
+        ]
+        shares = np.array([keys[f"participation_{g}_{label}"] for g in groups])
+        top = np.argmax(shares, axis=0)
+        for k, g in enumerate(groups):
+            name = g.replace("_", " ")
+            pick = top == k
+            if pick.any():
+                ax.plot(re[pick], im[pick], "o", ms=3.5, color=colours.get(name, "0.6"), label=name)
+        ax.plot(
+            keys[f"blade_exponents_real_{label}"],
+            keys[f"blade_exponents_imag_{label}"],
+            "o",
+            mfc="none",
+            mec="k",
+            ms=7,
+            label="blades alone",
+        )
+        ax.set_xlim(max(-1.5, re.min() - 0.05), 0.1)
+        ax.axvline(0.0, color="0.5", lw=0.8)
+        ax.set_xlabel("decay (per rev)")
+        ax.set_ylabel("frequency (per rev)")
+        ax.set_title(f"{label.replace('_', ' ')}: {keys[f'states_{label}']} states", fontsize=9)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7)
+    fig.suptitle("UH-60-like rotor: linear maps with the inflow or wake states (10 deg steps)")
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=120)
     plt.close(fig)
