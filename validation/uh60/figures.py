@@ -141,7 +141,8 @@ def plot_linear(keys: dict, labels: list, path: Path) -> None:
             ms=7,
             label="blades alone",
         )
-        ax.set_xlim(max(-1.5, re.min() - 0.05), 0.1)
+        ax.set_xlim(-1.1, 0.15)
+        ax.set_ylim(-2.2, 2.2)  # per rev; the scheme's fast memory modes lie beyond
         ax.axvline(0.0, color="0.5", lw=0.8)
         ax.set_xlabel("decay (per rev)")
         ax.set_ylabel("frequency (per rev)")

@@ -22,9 +22,10 @@ Pitt-Peters and with the state-space wake, over a blade passage (Floquet). Keys 
 (``hover_pitt_peters``, ``hover_state_space_wake``, ``35_pitt_peters``,
 ``35_state_space_wake``): ``states_``, ``wall_s_``, ``exponents_real_``, ``exponents_imag_``
 (per rev, least damped first), ``participation_GROUP_``, ``blade_exponents_real_``,
-``blade_exponents_imag_`` (the hinge block), ``residual_LABEL`` (the largest |G(X) - X| of any
-state group), ``flap_modes_real_``, ``flap_modes_imag_`` (per rev, the modes whose largest
-share is the flap's). Figure ``uh60-linear.png``.
+``blade_exponents_imag_`` (the hinge block), ``residual_`` (the largest |G(X) - X| of any
+state group), ``unstable_modes_`` (exponents with a positive real part), ``flap_mode_``,
+``lag_mode_LABEL`` (decay and frequency per rev and the hinge's participation of the mode in
+which that hinge takes the largest share). Figure ``uh60-linear.png``.
 """
 
 from __future__ import annotations
@@ -158,12 +159,6 @@ def _map_keys(label: str, condition: Condition, frame: str) -> dict:
         return {f"status_{label}": outcome.status, f"message_{label}": outcome.message}
     omega = rotor.design.speed
     lam, own = modes.exponents / omega, modes.blade_exponents / omega
-    flap = np.array(
-        [
-            max(modes.participation, key=lambda n: modes.participation[n][i]) == "flap"
-            for i in range(lam.size)
-        ]
-    )
     out = {
         f"states_{label}": modes.n_states,
         f"wall_s_{label}": modes.wall_s,
@@ -172,10 +167,13 @@ def _map_keys(label: str, condition: Condition, frame: str) -> dict:
         f"blade_exponents_real_{label}": own.real.tolist(),
         f"blade_exponents_imag_{label}": own.imag.tolist(),
         f"residual_{label}": max(modes.residual.values()),
-        f"flap_modes_real_{label}": lam.real[flap].tolist(),
-        f"flap_modes_imag_{label}": lam.imag[flap].tolist(),
+        f"unstable_modes_{label}": int(np.sum(lam.real > 0.0)),
         f"controls_deg_{label}": np.degrees(rotor.controls.controls.vector()).tolist(),
     }
+    for hinge in ("flap", "lag"):  # the mode the hinge takes the largest share of
+        i = int(np.argmax(np.where(lam.imag >= 0, modes.participation[hinge], -1.0)))
+        share = float(modes.participation[hinge][i])
+        out[f"{hinge}_mode_{label}"] = [float(lam[i].real), float(lam[i].imag), share]
     for name, share in modes.participation.items():
         out[f"participation_{name.replace(' ', '_')}_{label}"] = share.tolist()
     return out
