@@ -34,6 +34,8 @@ from validation.uh60.linear import (
     STEPS,
     fixed_plant,
     flap_exponent,
+    forward_plant,
+    gain_error,
     lock_damping,
     own_blade,
     pattern_mode,
@@ -121,6 +123,16 @@ def test_pitt_peters_does_not_see_the_reactionless_flap_mode():
     collective = lam[pattern_mode(lm, lam, right, left, [1, 1, 1, 1])]
     assert abs(differential - own) < 1e-3 * abs(own)
     assert abs(collective - own) > 0.05 * abs(own)
+
+
+def test_steady_gain_is_the_marched_response_to_the_controls():
+    """C (I - A)^-1 B + D (LM-7) against the nonlinear march with each control raised by
+    0.05 deg for 12 revolutions: hover in the rotating frame (collective), 35 m/s over a blade
+    passage (collective and cyclic)."""
+    _, plant = fixed_plant()
+    assert gain_error(linear_map(plant), plant) < 0.01  # measured 0.25 %
+    forward = forward_plant()
+    assert gain_error(linear_map(forward, "blade-passage"), forward) < 0.01  # measured 0.08 %
 
 
 def test_the_maps_are_taken_about_fixed_points():
@@ -217,3 +229,5 @@ def test_a_trim_writes_its_linear_map(tmp_path):
         assert np.all(np.diff(lam.real) <= 1e-9)  # least damped first
         assert np.all(lam.real < 0.0)  # the hovering rotor is stable
         assert np.max(g["fixed_point_residual"][:]) < 1e-4
+        assert list(g["steady_gain"].attrs["outputs"]) == ["thrust", "torque"]
+        assert g["steady_gain"][0, 0] > 0.0  # more collective, more thrust

@@ -329,6 +329,9 @@ def _write_linear(g, modes) -> None:
     _put(g, "blade_exponent_imag", own.imag, "rad/s", "the blades alone (hinge block)")
     _put(g, "fixed_point_residual", list(modes.residual.values()), "state units", "max |G(X)-X|")
     g["fixed_point_residual"].attrs["groups"] = list(modes.residual)
+    _put(g, "steady_gain", modes.steady_gain, "N/rad, N m/rad", "d(hub loads)/d(controls)")
+    g["steady_gain"].attrs["outputs"] = list(modes.outputs)
+    g["steady_gain"].attrs["inputs"] = list(modes.inputs)
 
 
 def trim_table(case: RotorCase, outcome: TrimOutcome, rotor: Rotor, comparisons=()) -> str:

@@ -22,6 +22,14 @@ d_j = epsilon max(1, |X_j|) (LM-4); the scheme is explicit (RK4 blades, a fixed 
 wake), so G is smooth and the error is of order epsilon. ``residual`` = G(X) - X says how far
 the state linearized about is from a fixed point (a wandering free wake in hover is not one:
 the map is then the linearization about that state, not about an equilibrium).
+
+Inputs and outputs (LM-6): B = dG/du for a step of the controls u at the step's start
+(collective in the rotating frame, where a cyclic input would not be steady; collective and
+cyclic over a blade passage), C = dy/dX and D = dy/du for the hub loads y after G (thrust and
+torque in the rotating frame, whose in-plane moments turn with it; thrust, roll, pitch and
+torque over a blade passage), so X_(n+1) = A X_n + B u_n, y_(n+1) = C X_n + D u_n about the
+state; the steady gain C (I - A)^-1 B + D (LM-7) is the change of the hub loads at the fixed
+point per unit change of the controls.
 """
 
 from __future__ import annotations
@@ -45,6 +53,14 @@ from mbrotor.aeroelastic.marching_state import (
 FRAMES = ("rotating", "blade-passage")
 #: multipliers smaller than this are the scheme's pure delays (kept records): no exponent
 DELAY_MULTIPLIER = 1e-8
+#: the controls each frame's map takes as inputs (a cyclic input is not steady in the rotating
+#: frame) and the hub loads it gives as outputs (the in-plane moments turn with that frame)
+INPUTS = {"rotating": ("theta0",), "blade-passage": ("theta0", "theta1c", "theta1s")}
+OUTPUTS = {
+    "rotating": ("thrust", "torque"),
+    "blade-passage": ("thrust", "roll_moment", "pitch_moment", "torque"),
+}
+CONTROL_STEP = 1e-6  # rad, the controls' finite difference
 #: cyclic pitch (rad) a rotating-frame map takes for none (what a hover moment trim leaves)
 AXISYMMETRY_TOL = math.radians(0.05)
 #: states up to which :func:`modes_of` finds every multiplier (above: the least damped ones)
@@ -56,7 +72,8 @@ class LinearModes:
     """What a run keeps of a :class:`LinearMap`: its exponents (1/s, complex, least damped
     first) with each group's ``participation`` (name: (m,)), the hinge block's exponents
     (``blade_exponents``), the largest |G(X) - X| of each group (``residual``), the map's
-    ``frame``, ``period`` (s), ``n_states`` and the wall time it took (s)."""
+    ``frame``, ``period`` (s), ``n_states``, the wall time it took (s), and the steady gain
+    of its hub-load ``outputs`` to its control ``inputs``."""
 
     frame: str
     period: float
@@ -66,6 +83,9 @@ class LinearModes:
     blade_exponents: np.ndarray
     residual: dict
     wall_s: float
+    steady_gain: np.ndarray  # (outputs, inputs), LinearMap.steady_gain
+    inputs: tuple[str, ...]
+    outputs: tuple[str, ...]
 
 
 @dataclass(frozen=True)
@@ -81,6 +101,23 @@ class LinearMap:
     residual: np.ndarray
     hinges: tuple[str, ...]
     speed: float
+    control: np.ndarray  # B (n, inputs): dG/du, u the controls of INPUTS[frame] (rad)
+    output: np.ndarray  # C (outputs, n): the hub loads OUTPUTS[frame] after G, d/dX
+    feedthrough: np.ndarray  # D (outputs, inputs)
+
+    @property
+    def inputs(self) -> tuple[str, ...]:
+        return INPUTS[self.frame]
+
+    @property
+    def outputs(self) -> tuple[str, ...]:
+        return OUTPUTS[self.frame]
+
+    def steady_gain(self) -> np.ndarray:
+        """(outputs, inputs): the change of the hub loads at the fixed point per unit change of
+        the controls (N/rad, N m/rad), C (I - A)^-1 B + D (LM-7)."""
+        shift = np.linalg.solve(np.eye(self.size) - self.matrix, self.control)
+        return self.output @ shift + self.feedthrough
 
     @property
     def size(self) -> int:
@@ -172,6 +209,9 @@ def modes_of(lm: LinearMap, count: int = 40, wall_s: float = 0.0) -> LinearModes
         lm.blade_exponents(),
         residual,
         wall_s,
+        lm.steady_gain(),
+        lm.inputs,
+        lm.outputs,
     )
 
 
@@ -187,26 +227,40 @@ def linear_map(plant, frame: str = "rotating", epsilon: float = 1e-7, report=Non
     snap = plant.snapshot()
     base = plant.map_groups()
     x0 = flatten(base)
+    inputs, outputs = INPUTS[frame], OUTPUTS[frame]
+    u0 = np.array(plant.controls.vector())
 
-    def advance(x: np.ndarray) -> np.ndarray:
+    def advance(x: np.ndarray, u: np.ndarray = u0) -> tuple[np.ndarray, np.ndarray]:
         plant.restore(snap)
+        plant.controls = plant.controls.with_vector(u)  # a step of the controls at t_n
         plant.set_map_groups(with_values(base, x))
         for _ in range(steps):
             plant.march_step(h)
         out = plant.map_groups()
         out = turned_groups(out, -plant.speed * h) if frame == "rotating" else relabelled(out)
-        return flatten(out)
+        loads = plant.hub_loads()
+        return flatten(out), np.array([getattr(loads, name) for name in outputs])
 
     try:
-        g0 = advance(x0)
-        matrix = np.empty((x0.size, x0.size))
+        g0, y0 = advance(x0)
+        matrix, output = np.empty((x0.size, x0.size)), np.empty((len(outputs), x0.size))
         for j in range(x0.size):  # (LM-4)
             d = epsilon * max(1.0, abs(x0[j]))
             x = x0.copy()
             x[j] += d
-            matrix[:, j] = (advance(x) - g0) / d
+            g, y = advance(x)
+            matrix[:, j], output[:, j] = (g - g0) / d, (y - y0) / d
             if report is not None and (j + 1) % 500 == 0:
                 report(f"linear map: {j + 1} of {x0.size} states")
+        control, feedthrough = (
+            np.empty((x0.size, len(inputs))),
+            np.empty((len(outputs), len(inputs))),
+        )
+        for k in range(len(inputs)):  # (LM-6): the controls' columns
+            u = u0.copy()
+            u[k] += CONTROL_STEP
+            g, y = advance(x0, u)
+            control[:, k], feedthrough[:, k] = (g - g0) / CONTROL_STEP, (y - y0) / CONTROL_STEP
     finally:
         plant.restore(snap)
     return LinearMap(
@@ -217,6 +271,9 @@ def linear_map(plant, frame: str = "rotating", epsilon: float = 1e-7, report=Non
         g0 - x0,
         tuple(plant.hinges),
         float(plant.speed),
+        control,
+        output,
+        feedthrough,
     )
 
 

@@ -13,7 +13,11 @@ Checks (tests/test_linear_map.py holds them too):
   flap velocity (each below about 1 %);
 - ``reactionless_error``: the differential flap mode of the four blades with Pitt-Peters
   against the blade's own exponent (harmonic-0/1 inflow does not see it; Johnson 1980,
-  Sec. 8.4), relative.
+  Sec. 8.4), relative;
+- ``steady_gain_error_hover``, ``steady_gain_error_35``: the steady gain of the hub loads to
+  the controls, C (I - A)^-1 B + D (LM-7), against the nonlinear march's (a 0.05 deg step held
+  12 revolutions; Pitt-Peters, hover rotating frame and 35 m/s blade passage), the largest
+  difference over its column's largest entry.
 
 Linear maps, each at the end of a run of ``mbrotor trim``'s pipeline (``[analysis] linear_map``):
 hover trimmed with Pitt-Peters and hover with the state-space wake at the same collective
@@ -24,8 +28,10 @@ Pitt-Peters and with the state-space wake, over a blade passage (Floquet). Keys 
 (per rev, least damped first), ``participation_GROUP_``, ``blade_exponents_real_``,
 ``blade_exponents_imag_`` (the hinge block), ``residual_`` (the largest |G(X) - X| of any
 state group), ``unstable_modes_`` (exponents with a positive real part), ``flap_mode_``,
-``lag_mode_LABEL`` (decay and frequency per rev and the hinge's participation of the mode in
-which that hinge takes the largest share). Figure ``uh60-linear.png``.
+``lag_mode_`` (decay and frequency per rev and the hinge's participation of the mode in
+which that hinge takes the largest share), ``steady_gain_LABEL`` (outputs by inputs, N/rad
+and N m/rad: thrust and torque to collective in hover; thrust, roll, pitch and torque to
+the three controls at 35 m/s). Figure ``uh60-linear.png``.
 """
 
 from __future__ import annotations
@@ -38,7 +44,7 @@ import numpy as np
 
 from mbrotor.io.rotor_case import parse_rotor_case
 from mbrotor.rotor.builder import build_rotor
-from mbrotor.rotor.linear_map import linear_map
+from mbrotor.rotor.linear_map import OUTPUTS, linear_map
 from mbrotor.rotor.trim_run import run_trim
 from validation import case
 from validation.uh60.cases import HOVER_THETA0
@@ -47,6 +53,7 @@ from validation.uh60.rotor import HOVER, Condition, case_for
 STEPS = 36  # 10 deg, the state-space wake's marker spacing
 BLADE_MASS = 128.0  # kg, uniform from the hinge to the tip (hover.toml, the study's table)
 SETTLE = 8  # revolutions of a fixed-control plant before it is linearized
+GAIN_STEP = math.radians(0.05)  # the control step of the marched gain (rad)
 MAPS = (
     ("hover_pitt_peters", Condition(model="pitt_peters"), "rotating"),
     (
@@ -118,6 +125,47 @@ def pattern_mode(lm, lam, right, left, pattern) -> int:
     return int(np.argmax(np.where(lam.imag > 0, fit * share, 0.0)))
 
 
+def marched_gain(plant, frame: str, k: int, step=GAIN_STEP, revolutions=12):
+    """d(hub loads)/d(control k) by marching: the loads of ``OUTPUTS[frame]`` after
+    ``revolutions`` with control k raised by ``step`` (rad), less those without (the
+    nonlinear counterpart of the steady gain (LM-7); the lag mode decays by 1e-6 in 12
+    revolutions)."""
+    snap, h = plant.snapshot(), 2.0 * math.pi / plant.speed / plant.steps
+    loads = []
+    for change in (0.0, step):
+        plant.restore(snap)
+        u = np.array(plant.controls.vector())
+        u[k] += change
+        plant.controls = plant.controls.with_vector(u)
+        for _ in range(revolutions * plant.steps):
+            plant.march_step(h)
+        end = plant.hub_loads()
+        loads.append(np.array([getattr(end, name) for name in OUTPUTS[frame]]))
+    plant.restore(snap)
+    return (loads[1] - loads[0]) / step
+
+
+def gain_error(lm, plant) -> float:
+    """The largest difference of the steady gain from :func:`marched_gain`, over the largest
+    entry of its column, over the inputs."""
+    gain = lm.steady_gain()
+    errors = []
+    for k in range(len(lm.inputs)):
+        marched = marched_gain(plant, lm.frame, k)
+        errors.append(np.max(np.abs(gain[:, k] - marched)) / np.max(np.abs(marched)))
+    return float(max(errors))
+
+
+def forward_plant(speed=35.0):
+    """The Pitt-Peters rotor at ``speed`` (m/s), hover trim collective, no cyclic, marched
+    ``SETTLE`` + 2 revolutions at 10 deg (a periodic state)."""
+    loaded = case_for(Condition(speed=speed, theta0_deg=HOVER_THETA0, trim=False))
+    plant = build_rotor(loaded.design, loaded.flight, loaded.inflow, loaded.controls).plant(STEPS)
+    for _ in range(SETTLE + 2):
+        plant.revolution()
+    return plant
+
+
 def _checks() -> dict:
     keys = {}
     loaded, plant = fixed_plant(density=1e-9)
@@ -138,6 +186,9 @@ def _checks() -> dict:
     reactionless = lam[pattern_mode(lm, lam, right, left, [1, -1, 1, -1])]
     blade = flap_exponent(own, lm.period)
     keys["reactionless_error"] = float(abs(reactionless - blade) / abs(blade))
+    keys["steady_gain_error_hover"] = gain_error(lm, plant)
+    forward = forward_plant()
+    keys["steady_gain_error_35"] = gain_error(linear_map(forward, "blade-passage"), forward)
     collective = lam[pattern_mode(lm, lam, right, left, [1, 1, 1, 1])]
     keys["collective_flap_per_rev"] = [collective.real / plant.speed, collective.imag / plant.speed]
     keys["blade_flap_per_rev"] = [blade.real / plant.speed, blade.imag / plant.speed]
@@ -169,6 +220,7 @@ def _map_keys(label: str, condition: Condition, frame: str) -> dict:
         f"residual_{label}": max(modes.residual.values()),
         f"unstable_modes_{label}": int(np.sum(lam.real > 0.0)),
         f"controls_deg_{label}": np.degrees(rotor.controls.controls.vector()).tolist(),
+        f"steady_gain_{label}": modes.steady_gain.tolist(),
     }
     for hinge in ("flap", "lag"):  # the mode the hinge takes the largest share of
         i = int(np.argmax(np.where(lam.imag >= 0, modes.participation[hinge], -1.0)))
