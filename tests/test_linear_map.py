@@ -17,8 +17,9 @@ import h5py
 import numpy as np
 import pytest
 
-from aero.inflow import PittPeters
+from aero.inflow import Flight, PittPeters
 from mbrotor.aeroelastic.marching_state import (
+    HINGE_GROUP,
     MapGroup,
     flatten,
     relabelled,
@@ -63,8 +64,6 @@ def test_turning_moves_disk_harmonics_with_the_points():
     angle = 0.7
     (group,) = turned_groups([MapGroup("s", states, kind="harmonics")], angle)
     model, r, psi = PittPeters(), np.array([0.3, 0.8]), np.array([0.4, 2.5])
-    from aero.inflow import Flight
-
     flight = Flight(27.0, 8.2, 1.225)
     before = model.induced_velocity(states, r, psi, flight)
     after = model.induced_velocity(group.values, r, psi + angle, flight)
@@ -173,7 +172,7 @@ def test_the_rotating_map_predicts_the_march():
 
     marched = march(x0 + delta) - march(x0)
     predicted = np.linalg.matrix_power(lm.matrix, 18) @ delta
-    rows = lm.where()["hinge angles and rates"]
+    rows = lm.where()[HINGE_GROUP]
     gap = np.max(np.abs(marched[rows] - predicted[rows]))
     assert gap < 0.01 * np.max(np.abs(predicted[rows]))
 

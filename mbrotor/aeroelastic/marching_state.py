@@ -32,6 +32,8 @@ from aero.inflow.chen import rotate_harmonics
 from wake.rotor_wake import turned
 
 KINDS = ("scalar", "vector", "harmonics", None)
+#: the group of a hinged rotor's hinge angles and rates (N_b, 4): q_1, q_2, their rates
+HINGE_GROUP = "hinge angles and rates"
 
 
 @dataclass(frozen=True)

@@ -46,7 +46,7 @@ from mbrotor.aeroelastic.hinged_strip import (
     stage_pitch,
 )
 from mbrotor.aeroelastic.hub_loads import HubLoads, resolved_hub_loads
-from mbrotor.aeroelastic.marching_state import MapGroup, by_name
+from mbrotor.aeroelastic.marching_state import HINGE_GROUP, MapGroup, by_name
 from mbrotor.aeroelastic.stations import StationKinematics
 from mbrotor.aeroelastic.strip import BladeAirloads
 from mbrotor.model.section_table import section_from_values
@@ -337,7 +337,7 @@ class HingedRotor(RotorPlant):
         if not hasattr(self.inflow, "map_groups"):
             raise TypeError(f"the inflow {type(self.inflow).__name__} offers no map groups")
         return [
-            MapGroup("hinge angles and rates", s.y, per_blade=True),
+            MapGroup(HINGE_GROUP, s.y, per_blade=True),
             MapGroup("air at the stations", s.air.reshape(nb, -1, 3), True, "vector"),
             *self.inflow.map_groups(),
         ]
@@ -346,7 +346,7 @@ class HingedRotor(RotorPlant):
         """Take up :meth:`map_groups`' arrays at the state's time: the rate, the predicted
         positions, the loads and the inflow's derived data follow from them."""
         values, s = by_name(groups), self.state
-        s.y = values["hinge angles and rates"].copy()
+        s.y = values[HINGE_GROUP].copy()
         s.air = values["air at the stations"].reshape(s.air.shape).copy()
         s.rate = self._evaluate(s.time, s.y, s.air)
         self._predict(s.step)

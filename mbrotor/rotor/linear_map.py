@@ -42,6 +42,7 @@ import scipy.linalg
 import scipy.sparse.linalg as spla
 
 from mbrotor.aeroelastic.marching_state import (
+    HINGE_GROUP,
     MapGroup,
     flatten,
     relabelled,
@@ -168,7 +169,7 @@ class LinearMap:
         at, out = self.where(), {}
         for g in self.groups:
             rows = factors[at[g.name]]
-            if g.name == "hinge angles and rates":
+            if g.name == HINGE_GROUP:
                 per = rows.reshape(g.values.shape + (-1,))  # (N_b, 4, modes): q1, q2, rates
                 for k, kind in enumerate(self.hinges):
                     out[kind] = per[:, k].sum(axis=0) + per[:, k + 2].sum(axis=0)
@@ -179,7 +180,7 @@ class LinearMap:
     def blade_exponents(self) -> np.ndarray:
         """Exponents (1/s) of the hinge block alone (:meth:`block`): the blades under frozen
         air, each blade's flap and lag pairs."""
-        z = np.linalg.eigvals(self.block(["hinge angles and rates"]))
+        z = np.linalg.eigvals(self.block([HINGE_GROUP]))
         return np.log(z.astype(complex)) / self.period
 
 

@@ -42,6 +42,7 @@ from pathlib import Path
 
 import numpy as np
 
+from mbrotor.aeroelastic.marching_state import HINGE_GROUP
 from mbrotor.io.rotor_case import parse_rotor_case
 from mbrotor.rotor.builder import build_rotor
 from mbrotor.rotor.linear_map import OUTPUTS, linear_map
@@ -91,7 +92,7 @@ def own_blade(lm) -> np.ndarray:
     """The hinge block's differential part (four blades): a blade's own dynamics under the
     air and inflow held, free of what the inflow's extrapolated rate couples (harmonics 0,
     1; that rate follows the loads of all blades)."""
-    block = lm.block(["hinge angles and rates"]).reshape(4, 4, 4, 4)
+    block = lm.block([HINGE_GROUP]).reshape(4, 4, 4, 4)
     return sum((-1) ** k * block[0, :, k, :] for k in range(4))
 
 
@@ -119,7 +120,7 @@ def flap_exponent(matrix: np.ndarray, period: float) -> complex:
 
 def pattern_mode(lm, lam, right, left, pattern) -> int:
     """The mode (index) whose flap motion best follows the blade ``pattern``."""
-    flap = right[lm.where()["hinge angles and rates"]].reshape(4, 4, -1)[:, 0]
+    flap = right[lm.where()[HINGE_GROUP]].reshape(4, 4, -1)[:, 0]
     fit = np.abs(np.asarray(pattern) @ flap) / np.linalg.norm(flap, axis=0)
     share = lm.participation(right, left)["flap"]
     return int(np.argmax(np.where(lam.imag > 0, fit * share, 0.0)))
