@@ -31,7 +31,9 @@ state group), ``unstable_modes_`` (exponents with a positive real part), ``flap_
 ``lag_mode_`` (decay and frequency per rev and the hinge's participation of the mode in
 which that hinge takes the largest share), ``steady_gain_LABEL`` (outputs by inputs, N/rad
 and N m/rad: thrust and torque to collective in hover; thrust, roll, pitch and torque to
-the three controls at 35 m/s). Figure ``uh60-linear.png``.
+the three controls at 35 m/s), ``trim_sensitivity_LABEL`` for the trimmed maps (the trim's
+own d(thrust, roll, pitch)/d(controls), marched over two revolutions per control at the
+trim's start: a rough counterpart). Figure ``uh60-linear.png``.
 """
 
 from __future__ import annotations
@@ -223,6 +225,8 @@ def _map_keys(label: str, condition: Condition, frame: str) -> dict:
         f"controls_deg_{label}": np.degrees(rotor.controls.controls.vector()).tolist(),
         f"steady_gain_{label}": modes.steady_gain.tolist(),
     }
+    if outcome.result is not None:  # the trim's own, marched at its start (T, roll, pitch)
+        out[f"trim_sensitivity_{label}"] = np.asarray(outcome.result.sensitivity).tolist()
     for hinge in ("flap", "lag"):  # the mode the hinge takes the largest share of
         i = int(np.argmax(np.where(lam.imag >= 0, modes.participation[hinge], -1.0)))
         share = float(modes.participation[hinge][i])
