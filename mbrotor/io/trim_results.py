@@ -385,5 +385,5 @@ def linear_line(modes, speed: float) -> str:
     group = max(modes.participation, key=lambda n: modes.participation[n][0])
     return (
         f"  linear map   {modes.n_states} states ({modes.frame}), least damped "
-        f"{lam.real:+.4f} {lam.imag:+.4f}i per rev ({group}), {modes.wall_s:.0f} s"
+        f"{lam.real:+.4f} ± {abs(lam.imag):.4f}i per rev ({group}), {modes.wall_s:.0f} s"
     )
