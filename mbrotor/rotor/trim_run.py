@@ -8,7 +8,9 @@ march one more revolution recording every step (:class:`mbrotor.rotor.record.Tri
 recorded revolution that leaves the tolerances is trimmed on (at most ``MAX_RETRIMS`` recorded
 revolutions). With a record step of its own (``RotorAnalysis.record_step``) the plant switches
 to it before the first recorded revolution (a free wake re-meshed in age) and marches one
-transition revolution at it; a retrim then goes on at that step.
+transition revolution at it; a retrim then goes on at that step. With ``linear_map`` the
+recorded state is linearized at the end (:mod:`mbrotor.rotor.linear_map`, the modes in
+``TrimOutcome.linear``).
 
 Checkpoint and restart: the run advances one revolution at a time from an explicit state,
 :class:`TrimRunState` (its stage, counters, the trim's :class:`mbrotor.rotor.trim.TrimProgress`
