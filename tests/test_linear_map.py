@@ -16,6 +16,7 @@ import math
 import h5py
 import numpy as np
 import pytest
+import scipy.linalg
 
 from aero.inflow import Flight, PittPeters
 from mbrotor.aeroelastic.marching_state import (
@@ -30,7 +31,7 @@ from mbrotor.commands.trim import trim_file
 from mbrotor.io.case_keys import CaseError
 from mbrotor.io.rotor_case import parse_rotor_case
 from mbrotor.rotor.builder import build_rotor
-from mbrotor.rotor.linear_map import linear_map
+from mbrotor.rotor.linear_map import LinearMap, linear_map
 from validation.uh60.linear import (
     STEPS,
     fixed_plant,
@@ -230,3 +231,46 @@ def test_a_trim_writes_its_linear_map(tmp_path):
         assert np.max(g["fixed_point_residual"][:]) < 1e-4
         assert list(g["steady_gain"].attrs["outputs"]) == ["thrust", "torque"]
         assert g["steady_gain"][0, 0] > 0.0  # more collective, more thrust
+
+
+def test_the_sparse_eigen_path_agrees_with_the_dense_one():
+    """Above DENSE_LIMIT the modes come from ARPACK on A and A^T with the left vectors matched
+    by multiplier: the least damped ones and their participation as the dense path gives."""
+    rng = np.random.default_rng(7)
+    n = 120
+    z = np.concatenate(
+        [
+            np.linspace(0.99, 0.8, 10) * np.exp(1j * rng.uniform(0.1, 1.0, 10)),
+            rng.uniform(-0.5, 0.5, 10),
+        ]
+    )
+    blocks = [np.array([[v.real, -v.imag], [v.imag, v.real]]) for v in z[:10]]
+    diagonal = scipy.linalg.block_diag(*blocks, np.diag(z[10:].real), 0.3 * np.eye(n - 30))
+    basis = rng.normal(size=(n, n)) + 3.0 * np.eye(n)
+    matrix = basis @ diagonal @ np.linalg.inv(basis)
+    groups = (
+        MapGroup(HINGE_GROUP, np.zeros((2, 4)), per_blade=True),
+        MapGroup("w", np.zeros(n - 8)),
+    )
+    lm = LinearMap(
+        matrix,
+        0.01,
+        "rotating",
+        groups,
+        np.zeros(n),
+        ("flap", "lag"),
+        27.0,
+        np.zeros((n, 1)),
+        np.zeros((2, n)),
+        np.zeros((2, 1)),
+    )
+    dense, right, left = lm.exponents()
+    sparse, s_right, s_left = lm.exponents(count=12)
+    top = dense[:12]
+    for value in sparse:
+        assert np.min(np.abs(top - value)) < 1e-8 * abs(value)
+    shares, s_shares = lm.participation(right, left), lm.participation(s_right, s_left)
+    for i, value in enumerate(sparse):
+        k = int(np.argmin(np.abs(dense - value)))
+        for name in shares:
+            assert abs(s_shares[name][i] - shares[name][k]) < 1e-6
