@@ -18,7 +18,7 @@ import numpy as np
 import pytest
 import scipy.linalg
 
-from aero.inflow import Flight, PittPeters
+from aero.inflow import Flight, PetersHe, PittPeters
 from mbrotor.aeroelastic.marching_state import (
     HINGE_GROUP,
     MapGroup,
@@ -32,6 +32,7 @@ from mbrotor.io.case_keys import CaseError
 from mbrotor.io.rotor_case import parse_rotor_case
 from mbrotor.rotor.builder import build_rotor
 from mbrotor.rotor.linear_map import LinearMap, linear_map
+from mbrotor.rotor.trim_run import run_trim
 from validation.uh60.linear import (
     STEPS,
     fixed_plant,
@@ -274,3 +275,14 @@ def test_the_sparse_eigen_path_agrees_with_the_dense_one():
         k = int(np.argmin(np.abs(dense - value)))
         for name in shares:
             assert abs(s_shares[name][i] - shares[name][k]) < 1e-6
+
+
+def test_a_map_that_cannot_be_taken_is_refused_before_the_run_marches():
+    """Peters-He states have no stated azimuthal layout: a rotating-frame map of them is
+    refused before the first revolution (the blade-passage one is offered)."""
+    case = case_for(Condition(theta0_deg=6.82, trim=False))
+    rotor = build_rotor(case.design, case.flight, PetersHe(), case.controls)
+    analysis = dataclasses.replace(case.analysis, linear_map="rotating")
+    outcome = run_trim(rotor, analysis, None, case.trim_options)
+    assert outcome.status == "failed" and outcome.revolutions == 0
+    assert "blade-passage" in outcome.message

@@ -279,16 +279,22 @@ def linear_map(plant, frame: str = "rotating", epsilon: float = 1e-7, report=Non
 
 
 def linear_map_problem(plant, frame: str, controls: bool = True) -> str | None:
-    """Why ``plant`` cannot be linearized in ``frame`` now (None: it can): a plant without map
-    groups; a rotating frame for a rotor that does not look alike at every azimuth (cyclic
-    or higher harmonics above AXISYMMETRY_TOL, checked with ``controls``; a free stream across
-    the shaft; gusts)."""
+    """Why ``plant`` cannot be linearized in ``frame`` now (None: it can): a plant or inflow
+    without map groups; a rotating frame for inflow states that cannot be turned (Peters-He)
+    or a rotor that does not look alike at every azimuth (cyclic or higher harmonics above
+    AXISYMMETRY_TOL, checked with ``controls``; a free stream across the shaft; gusts). Asked
+    before a run marches, so that none ends without the map it was asked for."""
     if frame not in FRAMES:
         return f"frame must be one of {FRAMES}, got {frame!r}"
     if not hasattr(plant, "map_groups"):
         return (
             f"{type(plant).__name__} offers no map groups: linearize a rotor of rigid blades in "
             'hinge coordinates ([blade] formulation = "hinge-coordinates")'
+        )
+    if not hasattr(plant.inflow, "map_groups"):
+        return (
+            f"the inflow {type(plant.inflow).__name__} offers no map groups: a finite-state "
+            "model or the state-space wake"
         )
     n_blades = plant.design.n_blades
     if frame == "blade-passage" and plant.steps % n_blades:
@@ -298,6 +304,12 @@ def linear_map_problem(plant, frame: str, controls: bool = True) -> str | None:
         )
     if frame != "rotating":
         return None
+    unturnable = [g.name for g in plant.inflow.map_groups() if g.kind is None]
+    if unturnable:
+        return (
+            f"the {unturnable[0]} have no stated azimuthal layout, so they cannot be turned "
+            "with the rotor: use frame 'blade-passage'"
+        )
     c = plant.input.at(plant.state.time)
     cyclic = [c.theta1c, c.theta1s] + [v for pair in c.harmonics.values() for v in pair]
     if controls and max(abs(v) for v in cyclic) > AXISYMMETRY_TOL:
